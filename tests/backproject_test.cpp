@@ -2,7 +2,8 @@
 // (tests/reference/backproject.h): forward on random voxels, cameras and feature maps with odd sizes
 // (scalar and vec4 channel paths), voxels seen by no view, by one and by several (asserted present); the
 // backward against the reference and against central finite differences of the reference's loss, std
-// term included; determinism; the ε behaviour; argument checks.
+// term included; a validity box wider than the map (border sampling); determinism; the ε behaviour;
+// argument checks.
 //
 // Tolerances (features and gradients of the loss in [-1, 1]): mean 2e-5, std 2e-4 (float rounding of the
 // variance divided by 2·sqrt(ε + var) at ε = 1e-6), depth 2e-5, gradients 2e-4 + 1e-3 relative.
@@ -10,6 +11,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "engine/ops/backproject.h"
@@ -49,7 +51,8 @@ ops::BackprojectView make_view(const Eigen::Vector3d& eye, const Eigen::Vector3d
 // are behind it); narrow fields of view so coverage varies. Voxels whose validity is borderline in some
 // view (reference margin) are redrawn.
 Problem make_problem(unsigned seed, int views, int height, int width, int channels, int voxels,
-                     int stride = 1, double eps = 1e-6) {
+                     int stride = 1, double eps = 1e-6,
+                     std::optional<std::array<double, 4>> valid_box = std::nullopt) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   Problem p;
@@ -60,6 +63,7 @@ Problem make_problem(unsigned seed, int views, int height, int width, int channe
   in.width = width;
   in.channels = channels;
   in.eps = eps;
+  in.valid_box = valid_box;
   const Eigen::Vector3d centre(0.3 + 0.55, -0.2 + 0.55, 0.1 + 0.55);
   for (int v = 0; v < views; ++v) {
     const Eigen::Vector3d target = centre + 0.4 * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
@@ -101,6 +105,7 @@ Gpu run_forward(vk::Context& ctx, const Problem& p, int stride = 1) {
   vk::Recorder rec(ctx);
   ops::BackprojectOptions opt;
   opt.std_epsilon = in.eps;
+  opt.valid_box = in.valid_box;
   g.out = ops::backproject(rec, in.grid, g.level, g.features, in.cameras, opt);
   rec.submit_and_wait();
   return g;
@@ -112,7 +117,9 @@ std::vector<float> run_backward(vk::Context& ctx, const Problem& p, const Gpu& g
   Tensor tgm = Tensor::from(ctx, {N, C}, gm, "grad_mean"), tgs = Tensor::from(ctx, {N, C}, gs, "grad_std");
   Tensor grad = Tensor::empty(ctx, g.features.shape(), DType::f32, "grad_features");
   vk::Recorder rec(ctx);
-  ops::backproject_backward(rec, p.in.grid, g.level, g.features, p.in.cameras, g.out, tgm, tgs, grad);
+  ops::BackprojectOptions opt;
+  opt.valid_box = p.in.valid_box;
+  ops::backproject_backward(rec, p.in.grid, g.level, g.features, p.in.cameras, g.out, tgm, tgs, grad, opt);
   rec.submit_and_wait();
   return grad.download<float>();
 }
@@ -289,6 +296,62 @@ TEST_F(Backproject, EpsilonBehaviour) {
   }
 }
 
+// A validity box wider than the texel-centre span (the original image's frustum, image_frustum_box):
+// voxels projecting into the band around the span count as seen and read the border texels; forward and
+// backward match the reference, whose backward matches central differences.
+TEST_F(Backproject, ValidBoxWidensTheViewsAndClampsToTheBorder) {
+  for (const Config& c : {Config{11, 3, 7, 11, 5, 61, 1}, Config{12, 4, 9, 13, 8, 73, 1}}) {
+    SCOPED_TRACE("seed " + std::to_string(c.seed));
+    const std::array<double, 4> box{-0.45, -0.3, c.width - 1 + 0.8, c.height - 1 + 0.7};
+    const Problem p = make_problem(c.seed, c.views, c.height, c.width, c.channels, c.voxels, 1, 1e-6, box);
+    const auto want = ref::backproject(p.in);
+    const Gpu g = run_forward(ctx(), p);
+    expect_forward_matches(p, g, want);
+    // The band matters: some voxel-views are valid only because of it (default-box reference).
+    ref::BackprojectInput span = p.in;
+    span.valid_box.reset();
+    const auto narrow = ref::backproject(span);
+    int widened = 0;
+    for (size_t n = 0; n < want.count.size(); ++n) {
+      ASSERT_GE(want.count[n], narrow.count[n]);
+      widened += want.count[n] > narrow.count[n];
+    }
+    EXPECT_GT(widened, 2);
+
+    const size_t NC = p.in.coords.size() * size_t(c.channels);
+    const auto gm = random_floats(NC, c.seed + 50), gs = random_floats(NC, c.seed + 51);
+    const std::vector<double> gmd(gm.begin(), gm.end()), gsd(gs.begin(), gs.end());
+    const auto grad = ref::backproject_backward(p.in, gmd, gsd);
+    std::vector<double> fd(grad.size());
+    ref::BackprojectInput q = p.in;
+    const double h = 1e-5;
+    for (size_t i = 0; i < fd.size(); ++i) {
+      const double x = q.features[i];
+      q.features[i] = x + h;
+      const double lp = ref::backproject_loss(q, gmd, gsd);
+      q.features[i] = x - h;
+      const double lm = ref::backproject_loss(q, gmd, gsd);
+      q.features[i] = x;
+      fd[i] = (lp - lm) / (2 * h);
+    }
+    EXPECT_TRUE(ref::all_close(std::vector<float>(grad.begin(), grad.end()), fd, 1e-6, 1e-5));
+    EXPECT_TRUE(ref::all_close(run_backward(ctx(), p, g, gm, gs), grad, 2e-4, 1e-3));
+  }
+}
+
+TEST_F(Backproject, ImageFrustumBox) {
+  // A 1/16 map of a 640x480 image: the image [-0.5, 639.5] x [-0.5, 479.5] in map pixels.
+  const auto b = ops::image_frustum_box(40, 30, 640, 480);
+  EXPECT_DOUBLE_EQ(b[0], -0.5 / 16);
+  EXPECT_DOUBLE_EQ(b[1], -0.5 / 16);
+  EXPECT_DOUBLE_EQ(b[2], 639.5 / 16);
+  EXPECT_DOUBLE_EQ(b[3], 479.5 / 16);
+  const auto same = ops::image_frustum_box(11, 7, 11, 7);  // a full-size map: half a pixel each side
+  EXPECT_DOUBLE_EQ(same[0], -0.5);
+  EXPECT_DOUBLE_EQ(same[3], 6.5);
+  EXPECT_THROW(ops::image_frustum_box(40, 30, 20, 480), Error);
+}
+
 TEST_F(Backproject, EmptyLevelGivesEmptyOutputsAndZeroGradient) {
   const Problem p = make_problem(1, 3, 7, 11, 5, 1);
   ops::VoxelLevel empty{1, Tensor::empty(ctx(), {0, 4}, DType::i32, "no_coords")};
@@ -318,6 +381,9 @@ TEST_F(Backproject, RejectsBadArguments) {
   ops::BackprojectOptions bad;
   bad.std_epsilon = 0;
   EXPECT_THROW(ops::backproject(rec, p.in.grid, g.level, g.features, p.in.cameras, bad), Error);
+  ops::BackprojectOptions narrow;  // a validity box must contain [0, W-1] x [0, H-1]
+  narrow.valid_box = std::array<double, 4>{0, 0, 9.5, 6};
+  EXPECT_THROW(ops::backproject(rec, p.in.grid, g.level, g.features, p.in.cameras, narrow), Error);
   Tensor thin = Tensor::empty(ctx(), {3, 1, 11, 5}, DType::f32, "thin");
   EXPECT_THROW(ops::backproject(rec, p.in.grid, g.level, thin, p.in.cameras), Error);
   Tensor wrong = Tensor::empty(ctx(), {7, 4}, DType::f32, "wrong");

@@ -21,15 +21,21 @@ struct Shape4 {
   uint32_t views, height, width, channels, quads;
 };
 
+// The validity box {u_lo, v_lo, u_hi, v_hi} (project.glsl), 4 scalars so it needs no vec4 alignment.
+struct Box {
+  float u_lo, v_lo, u_hi, v_hi;
+};
 struct ForwardPush {
   uint32_t voxels;
   Shape4 s;
   float eps;
   uint32_t groups;
+  Box box;
 };
 struct BinPush {
   uint32_t voxels;
   Shape4 s;
+  Box box;
 };
 struct GatherPush {
   uint32_t texels;
@@ -112,6 +118,16 @@ Tensor camera_tensor(vk::Context& ctx, const FragmentGrid& grid, const std::vect
   return Tensor::from(ctx, {int64_t(views.size()), 12}, cams, "backproject_cameras");
 }
 
+Box validity_box(const Shape4& s, const BackprojectOptions& o) {
+  const double W1 = s.width - 1.0, H1 = s.height - 1.0;
+  if (!o.valid_box) return {0.0f, 0.0f, float(W1), float(H1)};
+  const auto& b = *o.valid_box;
+  for (double x : b) require(std::isfinite(x), kOp, "valid_box must be finite");
+  require(b[0] <= 0 && b[1] <= 0 && b[2] >= W1 && b[3] >= H1, kOp,
+          "valid_box must contain the texel-centre span [0, W-1] x [0, H-1]");
+  return {float(b[0]), float(b[1]), float(b[2]), float(b[3])};
+}
+
 void require_nc(const Tensor& t, int64_t n, int64_t c, const char* what) {
   require(t.defined() && t.shape() == Shape{n, c}, kOp,
           std::string(what) + " must be " + shape_string({n, c}) +
@@ -121,10 +137,20 @@ void require_nc(const Tensor& t, int64_t n, int64_t c, const char* what) {
 
 }  // namespace
 
+std::array<double, 4> image_frustum_box(int width, int height, int image_width, int image_height) {
+  require(width >= 1 && height >= 1 && image_width >= width && image_height >= height, kOp,
+          "image_frustum_box: the image (" + std::to_string(image_width) + "x" +
+              std::to_string(image_height) + ") must be at least as large as the feature map (" +
+              std::to_string(width) + "x" + std::to_string(height) + ")");
+  const double sx = double(width) / image_width, sy = double(height) / image_height;
+  return {-0.5 * sx, -0.5 * sy, (image_width - 0.5) * sx, (image_height - 0.5) * sy};
+}
+
 BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const VoxelLevel& level,
                               const Tensor& features, const std::vector<BackprojectView>& views,
                               const BackprojectOptions& options) {
   const Shape4 s = check_inputs(grid, level, features, views);
+  const Box box = validity_box(s, options);
   require(std::isfinite(options.std_epsilon) && options.std_epsilon > 0, kOp, "std_epsilon must be > 0");
   vk::Context& ctx = features.context();
   const int64_t N = level.size(), C = s.channels;
@@ -142,7 +168,7 @@ BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const
   // Per voxel and view: projection (~20 flops per quad group) and, per channel, a bilinear sample (7)
   // and the Welford update (6). Bytes: the feature maps once, coordinates, the outputs.
   const uint32_t qg = quad_group(s);
-  const ForwardPush fp{uint32_t(N), s, float(options.std_epsilon), div_up(s.quads, qg)};
+  const ForwardPush fp{uint32_t(N), s, float(options.std_epsilon), div_up(s.quads, qg), box};
   rec.dispatch(sampling_pipeline(ctx, "backproject/forward", vec4, qg),
                {features.arg(vec4 ? kVec4 : VK_FORMAT_UNDEFINED), cams.arg(kVec4), level.coords.arg(kIvec4),
                 out.mean.arg(), out.std.arg(), out.count.arg(), depth_raw.arg()},
@@ -160,8 +186,9 @@ BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const
 void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const VoxelLevel& level,
                           const Tensor& features, const std::vector<BackprojectView>& views,
                           const BackprojectResult& forward, const Tensor& grad_mean, const Tensor& grad_std,
-                          const Tensor& grad_features) {
+                          const Tensor& grad_features, const BackprojectOptions& options) {
   const Shape4 s = check_inputs(grid, level, features, views);
+  const Box box = validity_box(s, options);
   vk::Context& ctx = features.context();
   const int64_t N = level.size(), C = s.channels;
   require_nc(forward.mean, N, C, "forward mean");
@@ -188,7 +215,7 @@ void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const Vox
   const std::string shape = std::to_string(N) + " voxels x " + shape_string(features.shape());
 
   fill_bits(rec, cell_count, 0u);
-  const BinPush bp{uint32_t(N), s};
+  const BinPush bp{uint32_t(N), s, box};
   rec.dispatch(
       pipeline(ctx, "backproject/bin_samples"),
       {cams.arg(kVec4), level.coords.arg(kIvec4), entry_cell.arg(), entry_frac.arg(), cell_count.arg()}, bp,

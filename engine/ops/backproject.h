@@ -5,9 +5,10 @@
 // origin + c · voxel_size, no half-voxel offset, whatever the level's stride) and each of V views:
 // project with the view's K (already scaled to the feature map's resolution; PlanarRecon divides fx, fy,
 // cx, cy by 4·2^scale) and world-to-camera; the view is valid when z > 0 and the projection (u, v) lies
-// in [0, W-1] x [0, H-1]. Pixel-centre convention (PlanarRecon's grid_sample with align_corners=True):
-// texel (x, y) is centred on the integer image coordinates (x, y); the sample is bilinear between
-// texels floor(u), floor(u)+1 (and in v), zero padding. Outputs per voxel:
+// in the validity box, by default [0, W-1] x [0, H-1] (BackprojectOptions::valid_box). Pixel-centre
+// convention (PlanarRecon's grid_sample with align_corners=True): texel (x, y) is centred on the integer
+// image coordinates (x, y); the sample is bilinear between texels floor(u), floor(u)+1 (and in v), zero
+// padding. Outputs per voxel:
 //   mean  (N, C)  mean of the samples over the valid views,
 //   std   (N, C)  sqrt(max(E[f²] - E[f]², 0) + ε) over the valid views (ε = std_epsilon, default 1e-6,
 //                 so sqrt(ε) = 1e-3 for a voxel seen by one view),
@@ -25,6 +26,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "engine/ops/volume.h"
@@ -39,7 +41,20 @@ struct BackprojectView {
 
 struct BackprojectOptions {
   double std_epsilon = 1e-6;  // ε of the std; must be > 0 (the backward divides by the std)
+  // Where a view sees a voxel, {u_lo, v_lo, u_hi, v_hi} in feature-map pixel coordinates. Unset: the span
+  // of the texel centres, [0, W-1] x [0, H-1] (PlanarRecon: grid_sample with align_corners=True, valid
+  // where the normalised grid lies in [-1, 1]). A projection inside the box but outside that span is
+  // sampled at its nearest point of the span, i.e. reads the border texels (grid_sample's
+  // padding_mode="border"). The box must contain the span. image_frustum_box() gives the box of the
+  // original image, which at a 1/16 map is about one map pixel wider and taller than the span.
+  std::optional<std::array<double, 4>> valid_box;
 };
+
+// The validity box of the original image, [-0.5, image_width - 0.5] x [-0.5, image_height - 0.5] in
+// image pixels (pixel centres at integers), in the frame of a width x height feature map whose K is the
+// image's K scaled by width / image_width and height / image_height (PlanarRecon's division of fx, cx, fy,
+// cy by the map's reduction factor). The image must be at least as large as the map.
+std::array<double, 4> image_frustum_box(int width, int height, int image_width, int image_height);
 
 struct BackprojectResult {
   Tensor mean, std, count, depth;
@@ -51,10 +66,10 @@ BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const
                               const BackprojectOptions& options = {});
 
 // grad_features (V, H, W, C) is overwritten with dL/dfeatures. `forward` is the result of backproject()
-// on the same inputs; grad_mean and grad_std are (N, C).
+// on the same inputs (and the same valid_box); grad_mean and grad_std are (N, C).
 void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const VoxelLevel& level,
                           const Tensor& features, const std::vector<BackprojectView>& views,
                           const BackprojectResult& forward, const Tensor& grad_mean, const Tensor& grad_std,
-                          const Tensor& grad_features);
+                          const Tensor& grad_features, const BackprojectOptions& options = {});
 
 }  // namespace uniplane::ops

@@ -13,6 +13,7 @@ layout(std430, binding = 4) buffer CellCount { uint cell_count[]; };
 layout(push_constant) uniform Push {
   uint voxels;
   uint views, height, width, channels, quads;
+  float box_u_lo, box_v_lo, box_u_hi, box_v_hi;  // the validity box (project.glsl)
 } p;
 #include "project.glsl"
 

@@ -3,7 +3,7 @@
 #extension GL_EXT_control_flow_attributes : require
 // Back-projection forward: one invocation per (voxel, group of QG quads of 4 channels), so the projection
 // into each view is shared by QG quads. Over the views where the voxel
-// centre projects inside the image with z > 0 (sample.glsl), the mean and the standard deviation
+// centre projects inside the validity box with z > 0 (project.glsl), the mean and the standard deviation
 // sqrt(max(E[f²] - E[f]², 0) + eps) of the bilinear samples, computed with Welford's update (equal to
 // E[f²] - E[f]² in exact arithmetic, without its cancellation in float). Voxels seen by no view get
 // mean = std = 0. The quad-0 invocation also writes the valid-view count and the mean depth over the
@@ -24,6 +24,7 @@ layout(push_constant) uniform Push {
   uint views, height, width, channels, quads;
   float eps;
   uint groups;  // ceil(quads / QG)
+  float box_u_lo, box_v_lo, box_u_hi, box_v_hi;  // the validity box (project.glsl)
 } p;
 #include "project.glsl"
 #include "sample.glsl"

@@ -1,5 +1,6 @@
 #include "tests/reference/backproject.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace uniplane::ref {
@@ -28,10 +29,16 @@ Sample project(const BackprojectInput& in, const std::array<int32_t, 4>& c, int 
   s.u = r[0] / s.z;
   s.v = r[1] / s.z;
   const double W1 = in.width - 1, H1 = in.height - 1;
-  s.valid = s.u >= 0 && s.u <= W1 && s.v >= 0 && s.v <= H1;
+  const std::array<double, 4> b = in.valid_box.value_or(std::array<double, 4>{0, 0, W1, H1});
+  s.valid = s.u >= b[0] && s.u <= b[2] && s.v >= b[1] && s.v <= b[3];
   auto near = [margin](double x, double edge) { return std::abs(x - edge) < margin; };
-  const bool u_in = s.u > -margin && s.u<W1 + margin, v_in = s.v> - margin && s.v < H1 + margin;
-  if ((u_in && v_in) && (near(s.u, 0) || near(s.u, W1) || near(s.v, 0) || near(s.v, H1))) s.ambiguous = true;
+  const bool u_in = s.u > b[0] - margin && s.u < b[2] + margin;
+  const bool v_in = s.v > b[1] - margin && s.v < b[3] + margin;
+  if ((u_in && v_in) && (near(s.u, b[0]) || near(s.u, b[2]) || near(s.v, b[1]) || near(s.v, b[3])))
+    s.ambiguous = true;
+  // Inside the box, the sample point is clamped to the texel-centre span (border padding).
+  s.u = std::clamp(s.u, 0.0, W1);
+  s.v = std::clamp(s.v, 0.0, H1);
   return s;
 }
 

@@ -1,12 +1,13 @@
 // Double-precision CPU reference of back-projection (engine/ops/backproject.h), forward and backward,
 // written from the formulas (the literal E[f²] - E[f]², the unfolded projection K · (T · p)). It also
 // marks voxel-views whose validity a float computation may legitimately decide the other way (the
-// projection within `margin_px` of the image border, or z within 1e-9 of 0); tests skip voxels with any
-// marked view and check that few are marked.
+// projection within `margin_px` of the validity box's border, or z within 1e-9 of 0); tests skip voxels with
+// any marked view and check that few are marked.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "engine/ops/backproject.h"
@@ -20,6 +21,7 @@ struct BackprojectInput {
   std::vector<double> features;  // (V, H, W, C)
   std::vector<ops::BackprojectView> cameras;
   double eps = 1e-6;
+  std::optional<std::array<double, 4>> valid_box;  // as ops::BackprojectOptions::valid_box
 };
 
 struct BackprojectOutput {
