@@ -1,9 +1,11 @@
 // The coarse-to-fine pass (engine/nn/coarse_to_fine.h) with oracle pruning (issue 6, "Done when"): a box
-// room with a solid box is rendered to 9 depth maps (192x144), the occupancy ground truth is TSDF-fused
+// room with a solid box is rendered to 9 depth maps (640x480), the occupancy ground truth is TSDF-fused
 // per level (engine/ops/tsdf_occupancy.h), and the pass over the 96³ fragment at 4 cm, with logits from
 // that ground truth, must keep >= 95% of the ground-truth-occupied finest voxels while discarding most of
-// the free space. Also: the keep rule matches a host recount at every level, children inherit their
-// parent's input row, and the training caps keep a seeded, repeatable subset of the rule's voxels.
+// the free space (the defaults: nested ground truth, centre samples, the view test in the image's
+// frame; PlanarRecon's conventions are measured beside them). Also: the keep rule matches a host recount at
+// every level, children inherit their parent's input row, and the training caps keep a seeded, repeatable
+// subset of the rule's voxels.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -13,6 +15,8 @@
 #include <map>
 #include <random>
 #include <set>
+#include <string>
+#include <utility>
 
 #include "engine/nn/coarse_to_fine.h"
 #include "engine/ops/tsdf_occupancy.h"
@@ -62,6 +66,8 @@ Fixture make_fixture(vk::Context& ctx) {
     std::vector<float> feats(size_t(9 * w * h * c));
     for (float& x : feats) x = u(rng);
     level.features = Tensor::from(ctx, {9, h, w, c}, feats, "features");
+    level.image_width = kWidth;
+    level.image_height = kHeight;
     for (const auto& pose : poses) {
       ops::BackprojectView v;
       Eigen::Matrix3d Ks = K;
@@ -104,7 +110,17 @@ ops::TsdfHostVolume level_tsdf(vk::Context& ctx, const Fixture& f, int stride, b
   return vol.download();
 }
 
+// The conventions of a pass: nested ground truth, centre samples, the view test in the image's frame.
+struct Convention {
+  bool nest = true, centre = true, frustum = true;  // the defaults
+  std::string name() const {
+    return std::string(nest ? "nested" : "per-level") + " gt, " + (centre ? "centre" : "corner") +
+           " samples, " + (frustum ? "image-frustum" : "feature-map") + " view test";
+  }
+};
+
 struct PassStats {
+  int64_t voxels[3] = {0, 0, 0}, gt[3] = {0, 0, 0}, kept[3] = {0, 0, 0};
   double recall = 0;          // kept finest voxels / ground-truth-occupied finest voxels
   double free_discarded = 0;  // free finest voxels that are not candidates at the finest level
   int64_t lost_unseen[3] = {0, 0,
@@ -113,7 +129,8 @@ struct PassStats {
   int64_t lost_views[3] = {0, 0, 0};  // ... occupied but seen by < 2 views in that level's feature maps
 };
 
-PassStats oracle_pass(vk::Context& ctx, const Fixture& f, bool nest, bool centre) {
+PassStats oracle_pass(vk::Context& ctx, const Fixture& f, const Convention& conv) {
+  const bool nest = conv.nest, centre = conv.centre;
   ops::OccupancyOptions oopt;
   oopt.origin = f.grid.origin;
   oopt.strides = {4, 2, 1};
@@ -123,16 +140,15 @@ PassStats oracle_pass(vk::Context& ctx, const Fixture& f, bool nest, bool centre
   const nn::OracleOccupancy oracle(f.grid, gt);
   nn::CoarseToFineOptions copt;
   copt.centre_samples = centre;
+  copt.frustum_views = conv.frustum;
   const auto levels = nn::run_coarse_to_fine(ctx, f.grid, f.images, oracle.network(ctx), copt);
   PassStats st;
   EXPECT_EQ(levels.size(), 3u);
   if (levels.size() != 3) return st;
   EXPECT_EQ(levels[0].voxels.size(), 24 * 24 * 24);
 
-  std::printf(
-      "%s ground truth, %s samples\nlevel stride voxels gt_occupied gt_among_voxels kept "
-      "recall(kept/gt_occupied)\n",
-      nest ? "nested" : "per-level", centre ? "centre" : "corner");
+  std::printf("%s\nlevel stride voxels gt_occupied gt_among_voxels kept recall(kept/gt_occupied)\n",
+              conv.name().c_str());
   std::vector<std::map<Key, int32_t>> rows(3);  // voxel -> row, per level
   std::vector<std::vector<int32_t>> counts;
   for (size_t l = 0; l < 3; ++l) {
@@ -151,6 +167,9 @@ PassStats oracle_pass(vk::Context& ctx, const Fixture& f, bool nest, bool centre
     const auto kept = keys_of(lv.kept.level);
     EXPECT_EQ(std::set<Key>(kept.begin(), kept.end()), want) << "level " << l;
     EXPECT_EQ(lv.kept_by_rule, int64_t(kept.size()));
+    st.voxels[l] = lv.voxels.size();
+    st.gt[l] = int64_t(gt[l].coords.size());
+    st.kept[l] = int64_t(kept.size());
     std::printf("%zu %d %lld %zu %lld %zu %.4f\n", l, lv.voxels.stride, (long long)lv.voxels.size(),
                 gt[l].coords.size(), (long long)gt_among, kept.size(),
                 double(kept.size()) / double(gt[l].coords.size()));
@@ -221,29 +240,28 @@ PassStats oracle_pass(vk::Context& ctx, const Fixture& f, bool nest, bool centre
 }
 
 // Done when (issue 6): with occupancy from the ground-truth TSDF the pass keeps >= 95% of the
-// ground-truth-occupied finest voxels and discards most free space. Not reached here: with PlanarRecon's
-// conventions (each level its own TSDF, voxels sampled at their cell's corner) it keeps 90.5%, because at
-// the edge of the views a coarse voxel's corner is seen by fewer depth maps or views than the finer
-// voxels of its cell (the printed breakdown). Nesting the ground truth removes the "not occupied" losses
-// (91.9%), sampling coarse voxels at their cell centre halves the edge losses (94.1%), both 94.6%. The
-// bounds below sit just under those figures, so a regression in any piece shows.
+// ground-truth-occupied finest voxels and discards most free space. With the defaults (nested ground
+// truth, centre samples, the view test in the image's frame) it keeps 96.8% and discards 94.8% of the
+// free space before the finest level; with PlanarRecon's conventions (each level its own TSDF, corner
+// samples, the view test in the feature map's frame) 90.5%, lost at the edge of the views where a coarse
+// voxel's corner, or the shrunken map, is seen by fewer depth maps or views than the finer voxels of its
+// cell (the printed breakdown). The PlanarRecon bound sits just under its figure, so a regression in the
+// shared pieces shows there too.
 TEST_F(CoarseToFine, OraclePruningKeepsOccupiedFinestVoxels) {
   const Fixture f = make_fixture(ctx());
-  const PassStats own = oracle_pass(ctx(), f, false, false);
-  const PassStats nested = oracle_pass(ctx(), f, true, false);
-  const PassStats centre = oracle_pass(ctx(), f, false, true);
-  const PassStats both = oracle_pass(ctx(), f, true, true);
-  std::printf(
-      "recall: per-level/corner %.4f, nested/corner %.4f, per-level/centre %.4f, nested/centre %.4f\n",
-      own.recall, nested.recall, centre.recall, both.recall);
-  EXPECT_GE(own.recall, 0.90);
-  EXPECT_GE(nested.recall, 0.915);
-  EXPECT_GE(centre.recall, 0.935);
-  EXPECT_GE(both.recall, 0.94);
-  for (const PassStats* st : {&own, &nested, &centre, &both}) EXPECT_GT(st->free_discarded, 0.94);
+  const PassStats planarrecon = oracle_pass(ctx(), f, Convention{false, false, false});
+  const PassStats dflt = oracle_pass(ctx(), f, Convention{});
+  std::printf("convention: recall per level (kept / gt occupied), kept finest, free space discarded\n");
+  for (const auto& [name, st] : {std::pair{"PlanarRecon", &planarrecon}, std::pair{"default", &dflt}})
+    std::printf("%s: %.4f %.4f %.4f, %lld, %.4f\n", name, double(st->kept[0]) / double(st->gt[0]),
+                double(st->kept[1]) / double(st->gt[1]), double(st->kept[2]) / double(st->gt[2]),
+                (long long)st->kept[2], st->free_discarded);
+  EXPECT_GE(dflt.recall, 0.95);
+  EXPECT_GE(planarrecon.recall, 0.90);
+  for (const PassStats* st : {&planarrecon, &dflt}) EXPECT_GT(st->free_discarded, 0.94);
   for (size_t l = 0; l < 3; ++l) {
-    EXPECT_EQ(nested.lost_unseen[l] + nested.lost_tsdf[l], 0);
-    EXPECT_EQ(both.lost_unseen[l] + both.lost_tsdf[l], 0);
+    // Nested ground truth: an occupied finest voxel's ancestors are occupied, so only views can lose it.
+    EXPECT_EQ(dflt.lost_unseen[l] + dflt.lost_tsdf[l], 0);
   }
 }
 
@@ -281,7 +299,7 @@ TEST_F(CoarseToFine, TrainingCapsKeepASeededSubset) {
   EXPECT_NE(keys_of(a[0].kept.level), keys_of(c[0].kept.level));
   EXPECT_EQ(a[1].voxels.size(), 8 * opt.caps[0]);
   EXPECT_EQ(a[2].voxels.size(), 8 * opt.caps[1]);
-  // PlanarRecon's caps do not bind on this scene (2510 / 10388 / 40590 kept by the rule).
+  // PlanarRecon's caps do not bind on this scene (2606 / 10910 / 43442 kept by the rule).
   opt.caps = nn::training_caps();
   const auto t = nn::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
   for (size_t l = 0; l < 3; ++l) {
@@ -304,6 +322,18 @@ TEST_F(CoarseToFine, RejectsBadArguments) {
   opt.strides = {4, 2, 1};
   opt.caps = {10, 20};
   EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
+  // The image-frustum view test needs the image size; PlanarRecon's feature-map test does not.
+  const nn::LevelNetwork keep_none = [&](vk::Recorder&, size_t, const ops::VoxelLevel& v, const Tensor&) {
+    return nn::LevelOutput{
+        Tensor(), Tensor::from(ctx(), {v.size()}, std::vector<float>(size_t(v.size()), -1.0f), "logits")};
+  };
+  auto no_size = f.images;
+  no_size[0].image_width = 0;
+  EXPECT_NO_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, keep_none));
+  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none), Error);
+  nn::CoarseToFineOptions map_frame;
+  map_frame.frustum_views = false;
+  EXPECT_NO_THROW(nn::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none, map_frame));
 }
 
 }  // namespace

@@ -36,6 +36,7 @@ TEST_F(FragmentOccupancy, OccupiedVoxelsHugTheSurface) {
   const host::Fragment& frag = plan.fragments[0];
   ASSERT_EQ(frag.frames.size(), 4u);
   host::FragmentOccupancyOptions opt;
+  opt.nest_finer_levels = false;  // each level its own TSDF (at the default centre samples)
   const auto levels = host::fragment_occupancy(ctx(), scene, frag, opt);
   ASSERT_EQ(levels.size(), 3u);
   const ops::FragmentGrid g = host::fragment_grid(frag);
@@ -49,8 +50,10 @@ TEST_F(FragmentOccupancy, OccupiedVoxelsHugTheSurface) {
     const double trunc = 3 * level.voxel_size * std::sqrt(1 + tan_corner * tan_corner);
     double worst = 0;
     for (const auto& c : level.coords) {
-      const Eigen::Vector3d p(g.origin[0] + c[0] * g.voxel_size, g.origin[1] + c[1] * g.voxel_size,
-                              g.origin[2] + c[2] * g.voxel_size);
+      const double centre = 0.5 * (level.stride - 1);  // the level's sample point in its cell
+      const Eigen::Vector3d p(g.origin[0] + (c[0] + centre) * g.voxel_size,
+                              g.origin[1] + (c[1] + centre) * g.voxel_size,
+                              g.origin[2] + (c[2] + centre) * g.voxel_size);
       worst = std::max(worst, test::distance_to_surface(room, p));
     }
     EXPECT_LT(worst, trunc + 0.01);

@@ -240,6 +240,8 @@ TEST_F(Tsdf, RejectsBadArguments) {
 TEST_F(Tsdf, OccupancyLevelsMatchReference) {
   std::mt19937 rng(21);
   ops::OccupancyOptions opt;
+  opt.nest_finer_levels = false;  // each level its own TSDF on the corner grid (PlanarRecon)
+  opt.centre_samples = false;
   opt.origin = {-0.2, 0.1, 0.4};
   opt.finest_voxel_size = 0.04;
   opt.finest_dims = {23, 17, 21};  // odd: the coarser levels round up
@@ -300,6 +302,8 @@ namespace {
 TEST_F(Tsdf, OccupancyNestingAndCentreSamples) {
   std::mt19937 rng(23);
   ops::OccupancyOptions opt;
+  opt.nest_finer_levels = false;  // PlanarRecon's conventions first, then each option on its own
+  opt.centre_samples = false;
   opt.origin = {-0.2, 0.1, 0.4};
   opt.finest_dims = {23, 17, 21};
   const ops::TsdfGrid g0{opt.origin, opt.finest_voxel_size, opt.finest_dims};

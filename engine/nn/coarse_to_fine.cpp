@@ -105,8 +105,16 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
       ops::FragmentGrid sample_grid = grid;
       if (o.centre_samples)
         for (double& x : sample_grid.origin) x += 0.5 * (o.strides[l] - 1) * grid.voxel_size;
+      ops::BackprojectOptions bopt;
+      const LevelImages& im = images[l];
+      if (o.frustum_views && im.features.defined() && im.features.rank() == 4) {  // else backproject refuses
+        ops::require(im.image_width > 0 && im.image_height > 0, kOp,
+                     "frustum_views needs the image size of level " + std::to_string(l));
+        bopt.valid_box = ops::image_frustum_box(int(im.features.dim(2)), int(im.features.dim(1)),
+                                                im.image_width, im.image_height);
+      }
       level.backprojected =
-          ops::backproject(rec, sample_grid, level.voxels, images[l].features, images[l].views);
+          ops::backproject(rec, sample_grid, level.voxels, images[l].features, images[l].views, bopt);
       level.input = ops::level_input(rec, parent, level.backprojected);
       rec.submit_and_wait();
     }

@@ -20,10 +20,14 @@
 
 namespace uniplane::nn {
 
-// One level's 2D input: (V, H, W, C) feature maps and the views with K scaled to those maps.
+// One level's 2D input: (V, H, W, C) feature maps and the views with K scaled to those maps (by W /
+// image_width, H / image_height), and the size of the images the maps were computed from (needed by
+// CoarseToFineOptions::frustum_views).
 struct LevelImages {
   Tensor features;
   std::vector<ops::BackprojectView> views;
+  int image_width = 0;
+  int image_height = 0;
 };
 
 struct CoarseToFineOptions {
@@ -35,10 +39,20 @@ struct CoarseToFineOptions {
   std::vector<int64_t> caps;
   uint64_t seed = 0;  // the random keep under a cap: a function of (seed, level) only
   // Back-project a voxel at the centre of its cell of finest voxels, grid.origin + (c + (stride − 1) / 2)
-  // · voxel_size, instead of its corner (PlanarRecon's convention, the default). A corner sample at the
-  // edge of the views can be seen by fewer views than the finer voxels of its cell, so the keep rule
-  // drops them (tests/coarse_to_fine_test.cpp measures it).
-  bool centre_samples = false;
+  // · voxel_size, instead of its corner (PlanarRecon's convention: false). A coarse voxel stands for
+  // its cell, and its corner is the cell's most extreme point: at the edge of the views the corner is
+  // seen by fewer views than most finer voxels of the cell, so the keep rule drops them (on the box
+  // room of tests/coarse_to_fine_test.cpp, centre samples alone lift the finest recall of oracle pruning
+  // from 0.905 to 0.941). Must match ops::OccupancyOptions::centre_samples of the ground truth.
+  bool centre_samples = true;
+  // The view-count test in the original image's frame: a view sees a voxel when the voxel projects into
+  // the image (ops::image_frustum_box of LevelImages::image_width, image_height); projections between
+  // the map's last texel centres and the image border read the border texels. PlanarRecon (false)
+  // counts a view only inside the span of the map's texel centres, [0, W-1] x [0, H-1] map pixels,
+  // which leaves out the last (factor − 0.5) image pixels on the right and bottom: 15.5 of 640 at the
+  // 1/16 map, where the depth maps of the ground truth do see (the box room: alone 0.905 -> 0.936, with
+  // nested ground truth and centre samples 0.946 -> 0.968).
+  bool frustum_views = true;
 };
 
 // PlanarRecon's TRAIN_NUM_SAMPLE for the 16 / 8 / 4 cm levels.

@@ -29,14 +29,16 @@ struct OccupancyOptions {
   int64_t max_slab_voxels = 0;        // passed to TsdfOptions (tests)
   // Also mark a coarser voxel occupied when a finer level has an occupied voxel inside its cell
   // (floor(c / stride) · stride), so the levels nest and oracle pruning cannot drop an occupied finest
-  // voxel for its ancestor's ground truth. Off: each level is its own TSDF's occupancy, as PlanarRecon.
-  // A coarse voxel samples its cell's corner, which can lie outside the views (or across an occlusion
-  // edge) while a finer voxel of the cell is seen: on the box-room test this is 6% of the finest voxels.
-  bool nest_finer_levels = false;
+  // voxel for its ancestor's ground truth: a coarse level's target is then "this cell holds surface",
+  // what pruning needs. Off: each level is its own TSDF's occupancy, as PlanarRecon. A coarse voxel
+  // samples one point of its cell, which can lie outside the views (or across an occlusion edge) while
+  // a finer voxel of the cell is seen: on the box-room test (tests/coarse_to_fine_test.cpp) this loses
+  // 6% of the finest voxels with corner samples, 3% with centre samples.
+  bool nest_finer_levels = true;
   // Sample a level's voxel at the centre of its cell of finest voxels, origin + (c + (stride − 1) / 2) ·
-  // finest_voxel_size, instead of its corner (PlanarRecon's convention, the default). Must match
+  // finest_voxel_size, instead of its corner (PlanarRecon's convention: false). Must match
   // CoarseToFineOptions::centre_samples (engine/nn/coarse_to_fine.h).
-  bool centre_samples = false;
+  bool centre_samples = true;
 };
 
 struct OccupancyLevel {

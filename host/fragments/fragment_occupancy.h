@@ -17,8 +17,8 @@ struct FragmentOccupancyOptions {
   std::vector<int> strides{1, 2, 4};  // 4 / 8 / 16 cm at a 4 cm fragment voxel
   double truncation_voxels = 3;
   double max_depth_m = 3.0;
-  bool nest_finer_levels = false;  // see ops::OccupancyOptions
-  bool centre_samples = false;
+  bool nest_finer_levels = true;  // see ops::OccupancyOptions (PlanarRecon: false)
+  bool centre_samples = true;     // see ops::OccupancyOptions (PlanarRecon: false)
 };
 
 // The fragment's volume as the coarse-to-fine pass sees it (origin, voxel, dims).
