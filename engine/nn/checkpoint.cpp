@@ -35,6 +35,21 @@ const SafeTensor& require_tensor(const SafeTensorsFile& f, const std::string& pa
   return *t;
 }
 
+void add_buffers(SafeTensorsFile& f, const ParameterArena& arena) {
+  const std::vector<float> all = arena.buffer_values().download<float>();
+  for (const Buffer* b : arena.buffers()) f.add(b->name, DType::f32, b->shape, all.data() + b->offset);
+}
+
+std::vector<float> gather_buffers(const SafeTensorsFile& f, const std::string& path,
+                                  const ParameterArena& arena) {
+  std::vector<float> flat(size_t(arena.buffer_padded_numel()), 0.0f);
+  for (const Buffer* b : arena.buffers()) {
+    const SafeTensor& t = require_tensor(f, path, b->name, b->shape);
+    std::memcpy(flat.data() + b->offset, t.data.data(), t.data.size());
+  }
+  return flat;
+}
+
 // The flat arena-layout buffer for `state` ("" = the values), zero padding between parameters.
 std::vector<float> gather(const SafeTensorsFile& f, const std::string& path, const ParameterArena& arena,
                           const std::string& state) {
@@ -66,6 +81,7 @@ void save_checkpoint(const std::string& path, const ParameterArena& arena, const
                      const CheckpointInfo& info) {
   SafeTensorsFile f;
   add_views(f, arena, arena.values(), "");
+  add_buffers(f, arena);
   f.metadata["format"] = "uniplane-checkpoint";
   f.metadata["step"] = std::to_string(info.step);
   f.metadata["config"] = info.config.is_null() ? "{}" : info.config.dump();
@@ -92,6 +108,7 @@ CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, O
   }
   // Check everything before uploading anything.
   const std::vector<float> values = gather(f, path, arena, "");
+  const std::vector<float> buffers = gather_buffers(f, path, arena);
   std::vector<std::pair<Tensor, std::vector<float>>> states;
   int64_t optimizer_step = 0;
   if (optimizer) {
@@ -106,6 +123,9 @@ CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, O
   }
   Tensor v = arena.values();
   v.upload(values);
+  Tensor b = arena.buffer_values();
+  b.upload(buffers);
+  arena.touch();
   for (auto& [t, data] : states) {
     Tensor dst = t;
     dst.upload(data);

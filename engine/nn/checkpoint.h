@@ -1,4 +1,5 @@
-// Training checkpoints as safetensors (safetensors.h): every parameter under its dotted name, each
+// Training checkpoints as safetensors (safetensors.h): every parameter and every buffer (batch norm's
+// running statistics; num_batches_tracked as an F32 scalar, exact to 2^24) under its dotted name, each
 // optimizer state tensor per parameter as "optimizer.<state>.<parameter>", and __metadata__ with
 //   "format": "uniplane-checkpoint", "step": the training step, "optimizer": its kind ("adamw", "sgd"),
 //   "optimizer_step": the optimizer's step count, "config": the run's JSON config (a string).
@@ -23,9 +24,10 @@ struct CheckpointInfo {
 void save_checkpoint(const std::string& path, const ParameterArena& arena, const Optimizer* optimizer,
                      const CheckpointInfo& info);
 
-// Loads into the materialised arena (and optimizer). Every parameter must be present with dtype F32 and
-// its shape; with an optimizer, the kind and every state tensor must match too. Throws Error naming the
-// file, the tensor and the rule; nothing is uploaded unless the whole file checks out.
+// Loads into the materialised arena (and optimizer), then touch()es it. Every parameter and buffer must be
+// present with dtype F32 and its shape; with an optimizer, the kind and every state tensor must match too.
+// Throws Error naming the file, the tensor and the rule; nothing is uploaded unless the whole file checks
+// out.
 CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, Optimizer* optimizer);
 
 }  // namespace uniplane::nn

@@ -11,17 +11,33 @@ void check_local_name(const std::string& name, const char* what) {
 }
 }  // namespace
 
-Parameter& Module::add_parameter(const std::string& name, Shape shape, Init init, bool decay) {
-  check_local_name(name, "parameter");
-  if (arena_) throw Error("module: cannot add parameter '" + name + "' after materialize()");
+void Module::check_new_name(const std::string& name, const char* what) const {
+  check_local_name(name, what);
+  if (arena_) throw Error(std::string("module: cannot add ") + what + " '" + name + "' after materialize()");
+  auto local = [](const std::string& n) { return n.substr(n.rfind('.') + 1); };
   for (const Parameter& p : params_)
-    if (p.name == name) throw Error("module: parameter '" + name + "' declared twice");
+    if (local(p.name) == name) throw Error("module: '" + name + "' declared twice");
+  for (const Buffer& b : buffers_)
+    if (local(b.name) == name) throw Error("module: '" + name + "' declared twice");
+}
+
+Parameter& Module::add_parameter(const std::string& name, Shape shape, Init init, bool decay) {
+  check_new_name(name, "parameter");
   Parameter& p = params_.emplace_back();
   p.name = name;
   p.shape = std::move(shape);
   p.init = init;
   p.decay = decay;
   return p;
+}
+
+Buffer& Module::add_buffer(const std::string& name, Shape shape, float fill) {
+  check_new_name(name, "buffer");
+  Buffer& b = buffers_.emplace_back();
+  b.name = name;
+  b.shape = std::move(shape);
+  b.fill = fill;
+  return b;
 }
 
 void Module::adopt(const std::string& name, std::unique_ptr<Module> child) {
@@ -42,6 +58,21 @@ void Module::collect(const std::string& prefix, std::vector<Parameter*>& out) {
   for (auto& [name, child] : children_) child->collect(prefix + name + ".", out);
 }
 
+void Module::collect(const std::string& prefix, std::vector<Buffer*>& out) {
+  for (Buffer& b : buffers_) {
+    const std::string local = b.name.substr(b.name.rfind('.') + 1);
+    if (!arena_ && !b.value.defined()) b.name = prefix + local;
+    out.push_back(&b);
+  }
+  for (auto& [name, child] : children_) child->collect(prefix + name + ".", out);
+}
+
+std::vector<Buffer*> Module::buffers() {
+  std::vector<Buffer*> out;
+  collect("", out);
+  return out;
+}
+
 std::vector<Parameter*> Module::parameters() {
   std::vector<Parameter*> out;
   collect("", out);
@@ -57,8 +88,14 @@ std::vector<std::pair<std::string, Module*>> Module::children() const {
 ParameterArena& Module::materialize(vk::Context& ctx, uint64_t seed) {
   if (has_parent_) throw Error("module: materialize() is called on the root module only");
   if (arena_) throw Error("module: materialize() called twice");
-  arena_ = std::make_unique<ParameterArena>(ctx, parameters(), seed);
+  owned_arena_ = std::make_unique<ParameterArena>(ctx, parameters(), seed, buffers());
+  share_arena(owned_arena_.get());
   return *arena_;
+}
+
+void Module::share_arena(ParameterArena* arena) {
+  arena_ = arena;
+  for (auto& c : children_) c.second->share_arena(arena);
 }
 
 ParameterArena& Module::arena() const {

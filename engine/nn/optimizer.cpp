@@ -68,6 +68,7 @@ void Optimizer::step(vk::Recorder& rec, double lr) {
     throw Error(kind_ + ": learning rate " + std::to_string(lr) + " is not >= 0");
   if (clip_.max_norm > 0 || clip_.track_norm) record_clip(rec);
   update(rec, lr, step_ + 1);
+  arena_->touch();  // values change: derived data (folded batch norms) must refresh
   ++step_;
 }
 

@@ -1,5 +1,6 @@
 #include "engine/nn/parameter.h"
 
+#include <algorithm>
 #include <set>
 
 #include "engine/vk/error.h"
@@ -12,8 +13,9 @@ int64_t align_up(int64_t n, int64_t a) {
 }
 }  // namespace
 
-ParameterArena::ParameterArena(vk::Context& ctx, std::vector<Parameter*> params, uint64_t seed)
-    : ctx_(&ctx), params_(std::move(params)) {
+ParameterArena::ParameterArena(vk::Context& ctx, std::vector<Parameter*> params, uint64_t seed,
+                               std::vector<Buffer*> buffers)
+    : ctx_(&ctx), params_(std::move(params)), buffers_(std::move(buffers)) {
   std::set<std::string> names;
   for (Parameter* p : params_) {
     if (!names.insert(p->name).second)
@@ -48,6 +50,33 @@ ParameterArena::ParameterArena(vk::Context& ctx, std::vector<Parameter*> params,
     p->value = values_.slice(p->offset, p->offset + p->numel()).reshape(p->shape);
     p->grad = grads_.slice(p->offset, p->offset + p->numel()).reshape(p->shape);
   }
+
+  for (Buffer* b : buffers_) {
+    if (!names.insert(b->name).second)
+      throw Error("parameter arena: duplicate parameter or buffer name '" + b->name + "'");
+    if (b->value.defined()) throw Error("parameter arena: buffer '" + b->name + "' is already materialised");
+    b->offset = buffer_padded_;
+    buffer_padded_ += align_up(std::max<int64_t>(b->numel(), 1), kArenaAlign);
+  }
+  if (buffer_padded_ == 0) buffer_padded_ = kArenaAlign;
+  if (buffer_padded_ > int64_t(UINT32_MAX)) throw Error("parameter arena: more than 2^32 buffer elements");
+  std::vector<float> fill(size_t(buffer_padded_), 0.0f);
+  for (const Buffer* b : buffers_) std::fill_n(fill.begin() + b->offset, b->numel(), b->fill);
+  buffer_values_ = Tensor::from(ctx, {buffer_padded_}, fill, "buffers");
+  for (Buffer* b : buffers_)
+    b->value = buffer_values_.slice(b->offset, b->offset + b->numel()).reshape(b->shape);
+}
+
+Buffer* ParameterArena::find_buffer(const std::string& name) const {
+  for (Buffer* b : buffers_)
+    if (b->name == name) return b;
+  return nullptr;
+}
+
+Buffer& ParameterArena::buffer(const std::string& name) const {
+  Buffer* b = find_buffer(name);
+  if (!b) throw Error("parameter arena: no buffer named '" + name + "'");
+  return *b;
 }
 
 Parameter* ParameterArena::find(const std::string& name) const {
