@@ -2,13 +2,14 @@
 // sizes (row counts below, at and across the 256-row chunks; inputs offset by 3 and scaled by 2 so a
 // one-pass E[x^2] - E[x]^2 variance would lose digits), the running-statistics update, inference, the
 // backward (overwrite and accumulate) and central finite differences of the double forward, the fold
-// into a convolution, and nn::batch_norm's tape gradients.
+// into a convolution (host and GPU), nn::batch_norm's tape gradients, and the nn::BatchNorm module (names,
+// buffers, torch's running-statistics rule over two steps, eval, optimizers leaving the buffers alone).
 //
 // Tolerances: forward |y - ref| <= 2e-5 (|y| <= ~4: a few float roundings of normalised values);
 // running stats and stats rtol 1e-5; backward vs the analytic reference |g - ref| <= 1e-5 max|ref| +
 // 1e-4 |ref| (sums over up to 600 rows in float); the analytic reference vs central differences of the
 // double forward (h = 1e-5) agree to 1e-6 relative, so comparing the GPU to the differences uses the
-// backward tolerance.
+// backward tolerance. The GPU fold: |got - ref| <= 1e-6 + 1e-6 |ref| (three float roundings).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +19,8 @@
 
 #include "engine/nn/batch_norm.h"
 #include "engine/nn/functional.h"
+#include "engine/nn/module.h"
+#include "engine/nn/optimizer.h"
 #include "engine/ops/batch_norm.h"
 #include "engine/tensor.h"
 #include "engine/vk/recorder.h"
@@ -259,6 +262,140 @@ TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
       fd[i] = (ref_loss(p[0], p[1], p[2]) - ref_loss(mm[0], mm[1], mm[2])) / 2e-5;
     }
     EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
+  }
+}
+
+// ops::batch_norm_fold against the fold in double, with and without a conv bias, dense and depthwise
+// weight shapes (odd sizes).
+TEST_F(BatchNorm, GpuFoldMatchesDoubleReference) {
+  uint32_t seed = 60;
+  for (const Shape& wshape : {Shape{5, 3, 3, 7}, Shape{13, 5, 5, 1}, Shape{1, 1}})
+    for (const bool with_bias : {false, true}) {
+      SCOPED_TRACE(shape_string(wshape) + (with_bias ? " with bias" : " no bias"));
+      const int64_t c = wshape[0], per = shape_numel(wshape) / c;
+      const auto wv = random_vector(size_t(c * per), seed++, -1, 1),
+                 cb = random_vector(size_t(c), seed++, -1, 1);
+      const auto gv = random_vector(size_t(c), seed++, 0.5f, 1.5f),
+                 bv = random_vector(size_t(c), seed++, -1, 1);
+      const auto mv = random_vector(size_t(c), seed++, -1, 1),
+                 vv = random_vector(size_t(c), seed++, 0.01f, 3);
+      const Tensor w = Tensor::from(ctx(), wshape, wv, "w"), bias = Tensor::from(ctx(), {c}, cb, "cb");
+      const Tensor g = Tensor::from(ctx(), {c}, gv, "g"), b = Tensor::from(ctx(), {c}, bv, "b");
+      const Tensor mean = Tensor::from(ctx(), {c}, mv, "mean"), var = Tensor::from(ctx(), {c}, vv, "var");
+      const Tensor fw = Tensor::empty(ctx(), wshape, DType::f32, "fw"),
+                   fb = Tensor::empty(ctx(), {c}, DType::f32, "fb");
+      vk::Recorder rec(ctx());
+      ops::batch_norm_fold(rec, w, with_bias ? bias : Tensor(), g, b, mean, var, 1e-5f, fw, fb);
+      rec.submit_and_wait();
+      std::vector<double> want_w(wv.size()), want_b(static_cast<size_t>(c));
+      for (int64_t o = 0; o < c; ++o) {
+        const double sc = double(gv[size_t(o)]) / std::sqrt(double(vv[size_t(o)]) + 1e-5);
+        for (int64_t i = 0; i < per; ++i) want_w[size_t(o * per + i)] = double(wv[size_t(o * per + i)]) * sc;
+        want_b[size_t(o)] = ((with_bias ? double(cb[size_t(o)]) : 0.0) - mv[size_t(o)]) * sc + bv[size_t(o)];
+      }
+      EXPECT_TRUE(ref::all_close(fw.download<float>(), want_w, 1e-6, 1e-6));
+      EXPECT_TRUE(ref::all_close(fb.download<float>(), want_b, 1e-6, 1e-6));
+      vk::Recorder bad(ctx());
+      EXPECT_THROW(ops::batch_norm_fold(bad, w, Tensor(), g, b, mean, var, 1e-5f, fw, w),
+                   Error);  // bias size
+      EXPECT_THROW(ops::batch_norm_fold(bad, w, Tensor(), g, b, mean, var, 1e-5f, w, fb),
+                   Error);  // aliases w
+    }
+}
+
+// A root module holding an nn::BatchNorm "bn": torch's names and initial values, two training steps
+// following torch's rule (momentum 0.1, unbiased running variance, num_batches_tracked 2), eval with the
+// running statistics, the one-row refusal, and optimizer steps (AdamW and SGD, decay and clipping on)
+// that leave every buffer untouched.
+TEST_F(BatchNorm, ModuleKeepsTorchBuffersAndOptimizersLeaveThemAlone) {
+  struct Net : nn::Module {
+    nn::BatchNorm* bn = &add_module<nn::BatchNorm>("bn", 5);
+  } net;
+  net.add_buffer("extra", {3}, 2.5f);
+  EXPECT_THROW(net.add_buffer("extra", {1}, 0), Error);
+  EXPECT_THROW(net.add_parameter("extra", {1}, nn::Init::zeros()), Error);
+  net.materialize(ctx(), 1);
+  EXPECT_THROW(net.add_buffer("late", {1}, 0), Error);
+  std::vector<std::string> names, buffers;
+  for (nn::Parameter* p : net.parameters()) names.push_back(p->name);
+  for (nn::Buffer* b : net.buffers()) buffers.push_back(b->name);
+  EXPECT_EQ(names, (std::vector<std::string>{"bn.weight", "bn.bias"}));
+  EXPECT_EQ(buffers, (std::vector<std::string>{"extra", "bn.running_mean", "bn.running_var",
+                                               "bn.num_batches_tracked"}));
+  EXPECT_EQ(net.bn->arena().buffer("extra").value.download<float>(), (std::vector<float>{2.5f, 2.5f, 2.5f}));
+  EXPECT_EQ(net.bn->weight().value.download<float>(), std::vector<float>(5, 1.0f));
+  EXPECT_EQ(net.bn->running_var().value.download<float>(), std::vector<float>(5, 1.0f));
+  EXPECT_EQ(net.bn->num_batches_tracked().value.download<float>(), std::vector<float>{0.0f});
+
+  const Shape shape{3, 7, 5};  // 21 rows
+  const int64_t m = 21, c = 5;
+  const auto gv = random_vector(size_t(c), 70, 0.5f, 1.5f), bv = random_vector(size_t(c), 71, -1, 1);
+  net.bn->weight().value.upload(gv);
+  net.bn->bias().value.upload(bv);
+  std::vector<double> rm(size_t(c), 0.0), rv(size_t(c), 1.0);
+  uint64_t version = net.arena().version();
+  for (uint32_t step = 0; step < 2; ++step) {
+    const auto xv = random_vector(size_t(m * c), 72 + step, -2, 4);
+    vk::Recorder rec(ctx());
+    const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"));
+    rec.submit_and_wait();
+    EXPECT_GT(net.arena().version(), version);
+    version = net.arena().version();
+    const auto want = ref::batch_norm_train(to_double(xv), m, c, to_double(gv), to_double(bv), 1e-5);
+    EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 0));
+    for (size_t i = 0; i < size_t(c); ++i) {
+      rm[i] = 0.9 * rm[i] + 0.1 * want.mean[i];
+      rv[i] = 0.9 * rv[i] + 0.1 * want.var[i] * double(m) / double(m - 1);
+    }
+    EXPECT_TRUE(ref::all_close(net.bn->running_mean().value.download<float>(), rm, 1e-6, 1e-5));
+    EXPECT_TRUE(ref::all_close(net.bn->running_var().value.download<float>(), rv, 1e-6, 1e-5));
+  }
+  EXPECT_EQ(net.bn->num_batches_tracked().value.download<float>(), std::vector<float>{2.0f});
+
+  net.eval();
+  const auto xv = random_vector(size_t(m * c), 80, -2, 4);
+  {
+    vk::Recorder rec(ctx());
+    const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"));
+    rec.submit_and_wait();
+    EXPECT_TRUE(ref::all_close(
+        y.download<float>(),
+        ref::batch_norm_eval(to_double(xv), m, c, to_double(gv), to_double(bv), rm, rv, 1e-5), 2e-5, 1e-6));
+  }
+  net.train();
+  {
+    vk::Recorder rec(ctx());
+    EXPECT_THROW(net.bn->forward(rec, Tensor::empty(ctx(), {1, 1, 5}, DType::f32, "one")), Error);
+  }
+
+  // Gradients for gamma and beta through a loss, then steps: parameters move, buffers do not.
+  nn::Tape tape(ctx());
+  tape.track(net.arena());
+  vk::Recorder rec(ctx());
+  net.zero_grad(rec);
+  const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"), &tape);
+  tape.backward(rec, nn::mse_loss(rec, &tape, y,
+                                  Tensor::from(ctx(), shape, random_vector(size_t(m * c), 81, -1, 1), "t")));
+  rec.submit_and_wait();
+  nn::AdamWOptions adam_options;
+  adam_options.weight_decay = 0.5;
+  adam_options.clip.max_norm = 1e-3;
+  nn::AdamW adamw(net.arena(), adam_options);
+  nn::SgdOptions sgd_options;
+  sgd_options.weight_decay = 0.5;
+  sgd_options.clip.max_norm = 1e-3;
+  nn::Sgd sgd(net.arena(), sgd_options);
+  for (nn::Optimizer* opt : {static_cast<nn::Optimizer*>(&adamw), static_cast<nn::Optimizer*>(&sgd)}) {
+    SCOPED_TRACE(opt->kind());
+    const auto buffers_before = net.arena().buffer_values().download<float>();
+    const auto values_before = net.arena().values().download<float>();
+    vk::Recorder step(ctx());
+    opt->step(step, 0.1);
+    step.submit_and_wait();
+    EXPECT_GT(net.arena().version(), version);
+    version = net.arena().version();
+    EXPECT_EQ(net.arena().buffer_values().download<float>(), buffers_before);
+    EXPECT_NE(net.arena().values().download<float>(), values_before);
   }
 }
 

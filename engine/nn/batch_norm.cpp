@@ -1,5 +1,6 @@
 #include "engine/nn/batch_norm.h"
 
+#include "engine/ops/elementwise.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::nn {
@@ -37,6 +38,30 @@ Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Paramete
     if (wb) grads.dbeta = target(b);
     ops::batch_norm_backward(r, x, g, stats, *dy, grads);
   });
+  return y;
+}
+
+BatchNorm::BatchNorm(int64_t channels, const ops::BatchNormParams& params) : params_(params) {
+  if (channels < 1) throw Error("batch norm: channels must be >= 1, got " + std::to_string(channels));
+  weight_ = &add_parameter("weight", {channels}, Init::constant(1), false);
+  bias_ = &add_parameter("bias", {channels}, Init::zeros(), false);
+  running_mean_ = &add_buffer("running_mean", {channels}, 0.0f);
+  running_var_ = &add_buffer("running_var", {channels}, 1.0f);
+  num_batches_tracked_ = &add_buffer("num_batches_tracked", {}, 0.0f);
+}
+
+Tensor BatchNorm::forward(vk::Recorder& rec, const Tensor& x, Tape* tape) const {
+  if (!training())
+    return batch_norm(rec, nullptr, x, *weight_, *bias_, running_mean_->value, running_var_->value, params_,
+                      false);
+  if (x.rank() >= 1 && x.numel() <= channels())
+    throw Error("batch norm '" + weight_->name + "': training needs more than one value per channel, x '" +
+                x.name() + "' is " + shape_string(x.shape()));
+  const Tensor y =
+      batch_norm(rec, tape, x, *weight_, *bias_, running_mean_->value, running_var_->value, params_, true);
+  const Tensor& count = num_batches_tracked_->value;
+  ops::scale_shift(rec, count, count, 1.0f, 1.0f);  // in place
+  arena().touch();
   return y;
 }
 

@@ -2,6 +2,7 @@
 
 #include "engine/nn/tape_grads.h"
 #include "engine/ops/aliasing.h"
+#include "engine/ops/elementwise.h"
 #include "engine/ops/linear.h"
 #include "engine/vk/error.h"
 
@@ -28,6 +29,25 @@ Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& w
     if (act != ops::Activation::none || wants_b) dz = Tensor::empty(y.context(), y.shape(), DType::f32, "dz");
     ops::linear_backward(r, x, w, act, y, dy, dz, g);
   });
+  return y;
+}
+
+Tensor activation(vk::Recorder& rec, Tape* tape, const Tensor& x, ops::Activation act) {
+  const Tensor y =
+      Tensor::empty(x.context(), x.shape(), DType::f32, x.name() + "." + ops::activation_name(act));
+  ops::activation(rec, act, x, y);
+  if (tape && tape->requires_grad(x))
+    tape->record(std::string("activation ") + ops::activation_name(act), {y}, [=](vk::Recorder& r, Tape& t) {
+      const Tensor& dy = upstream(t, y, "activation");
+      const ops::GradOut g = target_of(r, t, x);
+      if (!g.accumulate) {
+        ops::activation_backward(r, act, x, dy, g.tensor);
+        return;
+      }
+      const Tensor dx = Tensor::empty(x.context(), x.shape(), DType::f32, "activation.dx");
+      ops::activation_backward(r, act, x, dy, dx);
+      ops::add(r, g.tensor, dx, g.tensor);
+    });
   return y;
 }
 

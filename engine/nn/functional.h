@@ -16,6 +16,9 @@ namespace uniplane::nn {
 Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& weight, const Parameter* bias,
               ops::Activation act);
 
+// y = act(x), a standalone activation (e.g. after a norm). Allocates y.
+Tensor activation(vk::Recorder& rec, Tape* tape, const Tensor& x, ops::Activation act);
+
 // Losses: return the one-element loss (a view of the forward's stats). Targets get no gradient.
 Tensor mse_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target);
 Tensor bce_with_logits_loss(vk::Recorder& rec, Tape* tape, const Tensor& logits, const Tensor& target,

@@ -184,6 +184,41 @@ void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
   }
 }
 
+void batch_norm_fold(vk::Recorder& rec, const Tensor& weight, const Tensor& bias, const Tensor& gamma,
+                     const Tensor& beta, const Tensor& running_mean, const Tensor& running_var, float eps,
+                     const Tensor& folded_weight, const Tensor& folded_bias) {
+  const std::string op = "batch_norm_fold";
+  require(weight.defined() && weight.rank() >= 1 && weight.dim(0) > 0, op, "weight must have Cout rows");
+  require_dtype(weight, DType::f32, op);
+  require(weight.numel() < (int64_t(1) << 31), op, "weights of 2^31 or more elements are not supported");
+  const uint32_t c = uint32_t(weight.dim(0)), n = uint32_t(weight.numel());
+  if (bias.defined()) require_vector(bias, c, op, "bias");
+  require_vector(gamma, c, op, "gamma");
+  require_vector(beta, c, op, "beta");
+  require_vector(running_mean, c, op, "running_mean");
+  require_vector(running_var, c, op, "running_var");
+  require_vector(folded_bias, c, op, "folded_bias");
+  require(folded_weight.defined() && folded_weight.numel() == weight.numel(), op,
+          "folded_weight must have weight's " + std::to_string(n) + " elements");
+  require_dtype(folded_weight, DType::f32, op);
+  require(eps > 0 && std::isfinite(eps), op, "eps must be > 0");
+  for (const Tensor* in : {&weight, &bias, &gamma, &beta, &running_mean, &running_var})
+    if (in->defined()) {
+      require_safe_alias(folded_weight, *in, false, op);
+      require_safe_alias(folded_bias, *in, false, op);
+    }
+  struct {
+    uint32_t n, per;
+    float eps;
+  } push{n, n / c, eps};
+  const Tensor& b = bias.defined() ? bias : gamma;  // bound, unused without a bias
+  rec.dispatch(
+      pipeline(weight.context(), "norm/batch_fold", vk::SpecConstants().set(1, bias.defined() ? 1u : 0u)),
+      {weight.arg(), b.arg(), gamma.arg(), beta.arg(), running_mean.arg(), running_var.arg(),
+       folded_weight.arg(), folded_bias.arg()},
+      push, grid_1d(n), {op, shape_string(weight.shape()), 2.0 * n, 8.0 * n});
+}
+
 void fold_batch_norm(std::vector<float>& weight, std::vector<float>& bias, const std::vector<float>& gamma,
                      const std::vector<float>& beta, const std::vector<float>& mean,
                      const std::vector<float>& var, float eps) {

@@ -4,7 +4,7 @@
 // Training: mean and (biased) var are the batch statistics over the M rows, and the running statistics
 // are updated as torch does (momentum m: new = (1 - m) old + m batch, running_var takes the unbiased
 // variance). Inference: the running statistics; the network folds them into the preceding convolution
-// instead (fold_batch_norm below), so inference needs no normalisation pass at all.
+// instead (batch_norm_fold / fold_batch_norm below), so inference needs no normalisation pass at all.
 //
 // Why batch norm and not group norm: torchvision's MNASNet (and so PlanarRecon's backbone and its
 // ImageNet weights) uses batch norm, and only batch norm folds into the convolution at inference. The
@@ -12,7 +12,7 @@
 // the coarsest map of a 640 x 480 fragment), which is plenty in count; what is small is the number of
 // *scenes* (one), so the batch statistics are biased towards that room. PlanarRecon trains that way
 // (BatchNorm2d in train mode over the 9 views); fine-tuning from ImageNet weights can instead freeze
-// the statistics (host/backbone stores them folded).
+// the statistics. host/backbone trains with batch statistics and folds the running ones at inference.
 //
 // Deterministic: per-channel sums are fixed 256-row partials added in order (linear/column_sum); the
 // variance is two-pass (sum of (x - mean)^2), not E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the
@@ -49,6 +49,13 @@ struct BatchNormGrads {
 // Backward of the training forward (batch statistics): stats is that forward's output.
 void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& stats,
                          const Tensor& dy, const BatchNormGrads& grads);
+
+// Folds inference batch norm into the preceding convolution on the GPU, in float (the formula of
+// fold_batch_norm below): weight Cout x (anything), bias Cout or undefined (none); folded_weight has
+// weight's element count, folded_bias Cout. One dispatch, recorded after whatever wrote the inputs.
+void batch_norm_fold(vk::Recorder& rec, const Tensor& weight, const Tensor& bias, const Tensor& gamma,
+                     const Tensor& beta, const Tensor& running_mean, const Tensor& running_var, float eps,
+                     const Tensor& folded_weight, const Tensor& folded_bias);
 
 // Folds inference batch norm into the preceding convolution on the host: weight is Cout x (anything),
 // bias Cout values or empty (none). weight_c *= s_c, bias_c = (bias_c - mean_c) s_c + beta_c with
