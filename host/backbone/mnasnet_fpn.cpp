@@ -2,6 +2,7 @@
 
 #include "engine/nn/combine.h"
 #include "engine/nn/conv2d.h"
+#include "engine/nn/functional.h"
 #include "engine/vk/error.h"
 
 #include <string>
@@ -58,29 +59,73 @@ ConvKind ConvUnit::kind() const {
   return params_.kernel == 1 ? ConvKind::pointwise1x1 : ConvKind::dense3x3;
 }
 
+ConvBnAct::ConvBnAct(nn::Module& parent, const std::string& conv_name, const std::string& bn_name,
+                     int64_t cin, int64_t cout, int64_t kernel, int64_t stride, int64_t groups,
+                     Activation act, const ops::BatchNormParams& bn)
+    : conv_(&parent.add_module<ConvUnit>(conv_name, cin, cout, kernel, stride, groups, false,
+                                         Activation::none)),
+      bn_(&parent.add_module<nn::BatchNorm>(bn_name, cout, bn)),
+      act_(act) {}
+
+void ConvBnAct::fold(vk::Recorder& rec) const {
+  const nn::ParameterArena& arena = conv_->arena();
+  vk::Context& ctx = arena.context();
+  const Tensor& w = conv_->weight().value;
+  if (!folded_weight_.defined()) {
+    folded_weight_ = Tensor::empty(ctx, w.shape(), DType::f32, conv_->weight().name + ".folded");
+    folded_bias_ = Tensor::empty(ctx, {w.dim(0)}, DType::f32, bn_->bias().name + ".folded");
+  }
+  ops::batch_norm_fold(rec, w, Tensor(), bn_->weight().value, bn_->bias().value, bn_->running_mean().value,
+                       bn_->running_var().value, bn_->params().eps, folded_weight_, folded_bias_);
+  folded_ = true;
+  folded_version_ = arena.version();
+}
+
+Tensor ConvBnAct::forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) const {
+  if (bn_->training()) {
+    const Tensor h = bn_->forward(rec, conv_->forward(rec, x, tape), tape);
+    return act_ == Activation::none ? h : nn::activation(rec, tape, h, act_);
+  }
+  if (tape && (tape->requires_grad(x) || tape->requires_grad(conv_->weight().value)))
+    throw Error("backbone: '" + conv_->weight().name +
+                "' is in eval mode (batch norm folded into the conv), which has no backward; call train()");
+  if (!folded_ || folded_version_ != conv_->arena().version()) fold(rec);
+  ops::Conv2dParams p = conv_->params();
+  p.activation = act_;
+  const Tensor y = Tensor::empty(
+      x.context(),
+      {x.dim(0), ops::conv2d_output_size(x.dim(1), p), ops::conv2d_output_size(x.dim(2), p), conv_->cout()},
+      DType::f32, conv_->weight().name + ".out");
+  ops::conv2d_forward(rec, x, folded_weight_, folded_bias_, p, y);
+  return y;
+}
+
 InvertedResidual::InvertedResidual(int64_t cin, int64_t cout, int64_t kernel, int64_t stride,
-                                   int64_t expansion)
+                                   int64_t expansion, const ops::BatchNormParams& bn)
     : residual_(cin == cout && stride == 1) {
   const int64_t mid = cin * expansion;
   auto& layers = add_module<nn::Module>("layers");
-  expand_ = &layers.add_module<ConvUnit>("0", cin, mid, 1, 1, 1, true, Activation::relu);
-  depthwise_ = &layers.add_module<ConvUnit>("3", mid, mid, kernel, stride, mid, true, Activation::relu);
-  project_ = &layers.add_module<ConvUnit>("6", mid, cout, 1, 1, 1, true, Activation::none);
+  units_.emplace_back(layers, "0", "1", cin, mid, 1, 1, 1, Activation::relu, bn);
+  units_.emplace_back(layers, "3", "4", mid, mid, kernel, stride, mid, Activation::relu, bn);
+  units_.emplace_back(layers, "6", "7", mid, cout, 1, 1, 1, Activation::none, bn);
 }
 
 Tensor InvertedResidual::forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) const {
   const Tensor h =
-      project_->forward(rec, depthwise_->forward(rec, expand_->forward(rec, x, tape), tape), tape);
+      project().forward(rec, depthwise().forward(rec, expand().forward(rec, x, tape), tape), tape);
   return residual_ ? nn::add(rec, tape, h, x) : h;
 }
 
 MnasFpn::MnasFpn(const MnasFpnConfig& config) : config_(config) {
   config_.validate("backbone config");
   const auto d = config_.depths();
+  ops::BatchNormParams bn;
+  bn.eps = 1e-5f;  // torch's default, as torchvision's MNASNet
+  bn.momentum = float(config_.bn_momentum);
   auto& conv0 = add_module<nn::Module>("conv0");
-  stem_.push_back(&conv0.add_module<ConvUnit>("0", 3, d[0], 3, 2, 1, true, Activation::relu));
-  stem_.push_back(&conv0.add_module<ConvUnit>("3", d[0], d[0], 3, 1, d[0], true, Activation::relu));
-  stem_.push_back(&conv0.add_module<ConvUnit>("6", d[0], d[1], 1, 1, 1, true, Activation::none));
+  stem_.emplace_back(conv0, "0", "1", 3, d[0], 3, 2, 1, Activation::relu, bn);
+  stem_.emplace_back(conv0, "3", "4", d[0], d[0], 3, 1, d[0], Activation::relu, bn);
+  stem_.emplace_back(conv0, "6", "7", d[0], d[1], 1, 1, 1, Activation::none, bn);
   struct StackSpec {
     nn::Module* parent;
     const char* full;
@@ -97,7 +142,7 @@ MnasFpn::MnasFpn(const MnasFpnConfig& config) : config_(config) {
     std::vector<const InvertedResidual*> blocks;
     for (int b = 0; b < 3; ++b)
       blocks.push_back(&s.parent->add_module<InvertedResidual>(
-          std::to_string(b), b == 0 ? s.cin : s.cout, s.cout, s.kernel, b == 0 ? 2 : 1, s.expansion));
+          std::to_string(b), b == 0 ? s.cin : s.cout, s.cout, s.kernel, b == 0 ? 2 : 1, s.expansion, bn));
     stacks_.push_back(std::move(blocks));
     stack_names_.push_back(s.full);
   }
@@ -113,7 +158,7 @@ FpnOutputs MnasFpn::forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) 
     throw Error("backbone: input '" + x.name() + "' is " + shape_string(x.shape()) + ", expected N x " +
                 std::to_string(config_.height) + " x " + std::to_string(config_.width) + " x 3");
   Tensor h = x;
-  for (const ConvUnit* u : stem_) h = u->forward(rec, h, tape);
+  for (const ConvBnAct& u : stem_) h = u.forward(rec, h, tape);
   Tensor levels[3];
   for (size_t s = 0; s < 3; ++s) {
     for (const InvertedResidual* b : stacks_[s]) h = b->forward(rec, h, tape);
@@ -128,26 +173,43 @@ FpnOutputs MnasFpn::forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) 
   return out;
 }
 
+void MnasFpn::prepare_inference(vk::Recorder& rec) const {
+  for (const ConvBnAct& u : stem_) u.fold(rec);
+  for (const auto& stack : stacks_)
+    for (const InvertedResidual* b : stack)
+      for (const ConvBnAct* u : {&b->expand(), &b->depthwise(), &b->project()}) u->fold(rec);
+}
+
 std::vector<ConvLayerInfo> MnasFpn::conv_layers() const {
   std::vector<ConvLayerInfo> layers;
   int64_t h = config_.height, w = config_.width;
-  auto add = [&](const std::string& name, const ConvUnit& u, int64_t hin, int64_t win) {
+  auto add_unit = [&](const std::string& name, const ConvUnit& u, const ConvBnAct* cb, const std::string& bn,
+                      int64_t hin, int64_t win) {
     const ops::Conv2dParams& p = u.params();
     const int64_t ho = ops::conv2d_output_size(hin, p), wo = ops::conv2d_output_size(win, p);
     const double flops = 2.0 * double(ho * wo * u.cout()) * double(p.kernel * p.kernel * u.cin() / p.groups);
-    layers.push_back({name, u.kind(), &u, hin, win, ho, wo, flops});
+    layers.push_back({name, u.kind(), &u, cb, bn, hin, win, ho, wo, flops});
     return std::pair{ho, wo};
   };
+  auto add = [&](const std::string& name, const ConvUnit& u, int64_t hin, int64_t win) {
+    return add_unit(name, u, nullptr, "", hin, win);
+  };
+  // "conv0.8.1.layers.3" -> "conv0.8.1.layers.4": torchvision puts each BatchNorm2d right after its conv.
+  auto add_bn = [&](const std::string& name, const ConvBnAct& cb, int64_t hin, int64_t win) {
+    const size_t dot = name.rfind('.');
+    const std::string bn = name.substr(0, dot + 1) + std::to_string(std::stoi(name.substr(dot + 1)) + 1);
+    return add_unit(name, cb.conv(), &cb, bn, hin, win);
+  };
   const char* stem_names[3] = {"conv0.0", "conv0.3", "conv0.6"};
-  for (size_t i = 0; i < 3; ++i) std::tie(h, w) = add(stem_names[i], *stem_[i], h, w);
+  for (size_t i = 0; i < 3; ++i) std::tie(h, w) = add_bn(stem_names[i], stem_[i], h, w);
   int64_t level_h[3], level_w[3];
   for (size_t s = 0; s < 3; ++s) {
     for (size_t b = 0; b < 3; ++b) {
       const std::string prefix = stack_names_[s] + "." + std::to_string(b) + ".layers.";
       const InvertedResidual& blk = *stacks_[s][b];
-      std::tie(h, w) = add(prefix + "0", blk.expand(), h, w);
-      std::tie(h, w) = add(prefix + "3", blk.depthwise(), h, w);
-      std::tie(h, w) = add(prefix + "6", blk.project(), h, w);
+      std::tie(h, w) = add_bn(prefix + "0", blk.expand(), h, w);
+      std::tie(h, w) = add_bn(prefix + "3", blk.depthwise(), h, w);
+      std::tie(h, w) = add_bn(prefix + "6", blk.project(), h, w);
     }
     level_h[s] = h;
     level_w[s] = w;

@@ -30,11 +30,15 @@ MnasFpnConfig MnasFpnConfig::from_json(const nlohmann::json& j, const std::strin
     if (key == "alpha") {
       if (!value.is_number()) throw Error(source + ": \"alpha\" must be a number");
       c.alpha = value.get<double>();
+    } else if (key == "bn_momentum") {
+      if (!value.is_number()) throw Error(source + ": \"bn_momentum\" must be a number");
+      c.bn_momentum = value.get<double>();
     } else if (key == "height" || key == "width") {
       if (!value.is_number_integer()) throw Error(source + ": \"" + key + "\" must be an integer");
       (key == "height" ? c.height : c.width) = value.get<int64_t>();
     } else {
-      throw Error(source + ": unknown backbone config field \"" + key + "\" (alpha, height, width)");
+      throw Error(source + ": unknown backbone config field \"" + key +
+                  "\" (alpha, bn_momentum, height, width)");
     }
   }
   c.validate(source);
@@ -42,12 +46,14 @@ MnasFpnConfig MnasFpnConfig::from_json(const nlohmann::json& j, const std::strin
 }
 
 nlohmann::json MnasFpnConfig::to_json() const {
-  return {{"alpha", alpha}, {"height", height}, {"width", width}};
+  return {{"alpha", alpha}, {"bn_momentum", bn_momentum}, {"height", height}, {"width", width}};
 }
 
 void MnasFpnConfig::validate(const std::string& source) const {
   if (!(std::isfinite(alpha) && alpha > 0 && alpha <= 4))
     throw Error(source + ": \"alpha\" must be in (0, 4], got " + std::to_string(alpha));
+  if (!(bn_momentum >= 0 && bn_momentum <= 1))
+    throw Error(source + ": \"bn_momentum\" must be in [0, 1], got " + std::to_string(bn_momentum));
   for (const auto& [name, v] : {std::pair<const char*, int64_t>{"height", height}, {"width", width}})
     if (v <= 0 || v % 16 != 0 || v > 8192)
       throw Error(source + ": \"" + name + "\" must be a positive multiple of 16 up to 8192, got " +

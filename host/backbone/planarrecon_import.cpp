@@ -1,30 +1,12 @@
 #include "host/backbone/planarrecon_import.h"
 
-#include <map>
 #include <string>
 #include <vector>
 
 #include "engine/nn/safetensors.h"
-#include "engine/ops/batch_norm.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::backbone {
-
-namespace {
-
-constexpr float kTorchBnEps = 1e-5f;
-
-// "conv0.8.1.layers.3" -> "conv0.8.1.layers.4": torchvision puts each BatchNorm2d right after its conv.
-std::string bn_name(const std::string& conv) {
-  const size_t dot = conv.rfind('.');
-  return conv.substr(0, dot + 1) + std::to_string(std::stoi(conv.substr(dot + 1)) + 1);
-}
-
-bool is_fpn(const std::string& name) {
-  return name.rfind("inner", 0) == 0 || name.rfind("out", 0) == 0;
-}
-
-}  // namespace
 
 void import_planarrecon_weights(const std::string& path, MnasFpn& net) {
   const nn::SafeTensorsFile file = nn::load_safetensors(path);
@@ -41,7 +23,7 @@ void import_planarrecon_weights(const std::string& path, MnasFpn& net) {
     return t->values<float>();
   };
   struct Upload {
-    nn::Parameter* param;
+    Tensor target;
     std::vector<float> values;
   };
   std::vector<Upload> uploads;
@@ -56,23 +38,33 @@ void import_planarrecon_weights(const std::string& path, MnasFpn& net) {
           for (int64_t x = 0; x < k; ++x)
             weight[size_t(((o * k + y) * k + x) * cin_g + i)] =
                 oihw[size_t(((o * cin_g + i) * k + y) * k + x)];
-    std::vector<float> bias;
-    if (is_fpn(l.name)) {
-      if (u.bias()) bias = get(l.name + ".bias", {cout});
-    } else {
-      const std::string bn = bn_name(l.name);
-      const std::vector<float> var = get(bn + ".running_var", {cout});
-      for (size_t c = 0; c < var.size(); ++c)
-        if (!(var[c] >= 0))
-          throw Error(path + ": tensor '" + prefix + bn + ".running_var' has a negative or NaN value at " +
-                      std::to_string(c));
-      ops::fold_batch_norm(weight, bias, get(bn + ".weight", {cout}), get(bn + ".bias", {cout}),
-                           get(bn + ".running_mean", {cout}), var, kTorchBnEps);
+    uploads.push_back({u.weight().value, std::move(weight)});
+    if (!l.conv_bn) {
+      if (u.bias()) uploads.push_back({u.bias()->value, get(l.name + ".bias", {cout})});
+      continue;
     }
-    uploads.push_back({&u.weight(), std::move(weight)});
-    if (u.bias()) uploads.push_back({u.bias(), std::move(bias)});
+    const nn::BatchNorm& bn = l.conv_bn->bn();
+    const std::string& bn_name = l.bn_name;
+    std::vector<float> var = get(bn_name + ".running_var", {cout});
+    for (size_t c = 0; c < var.size(); ++c)
+      if (!(var[c] >= 0))
+        throw Error(path + ": tensor '" + prefix + bn_name + ".running_var' has a negative or NaN value at " +
+                    std::to_string(c));
+    uploads.push_back({bn.weight().value, get(bn_name + ".weight", {cout})});
+    uploads.push_back({bn.bias().value, get(bn_name + ".bias", {cout})});
+    uploads.push_back({bn.running_mean().value, get(bn_name + ".running_mean", {cout})});
+    uploads.push_back({bn.running_var().value, std::move(var)});
+    float count = 0;
+    if (const nn::SafeTensor* t = file.find(prefix + bn_name + ".num_batches_tracked")) {
+      if (shape_numel(t->shape) != 1 || (t->dtype != DType::f32 && t->dtype != DType::i32))
+        throw Error(path + ": tensor '" + t->name + "' must be one F32 or I32 value, got " +
+                    nn::safetensors_dtype_name(t->dtype) + " " + shape_string(t->shape));
+      count = t->dtype == DType::f32 ? t->values<float>()[0] : float(t->values<int32_t>()[0]);
+    }
+    uploads.push_back({bn.num_batches_tracked().value, {count}});
   }
-  for (Upload& up : uploads) up.param->value.upload(up.values);
+  for (Upload& up : uploads) up.target.upload(up.values);
+  net.arena().touch();
 }
 
 }  // namespace uniplane::backbone

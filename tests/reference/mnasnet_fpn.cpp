@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "tests/reference/batch_norm.h"
 #include "tests/reference/conv2d.h"
 
 namespace uniplane::ref {
@@ -38,12 +39,39 @@ Map conv(const std::map<std::string, std::vector<double>>& p, const std::string&
           cout};
 }
 
+struct Norms {
+  bool training;
+  std::map<std::string, BatchStats>* stats;
+};
+
+// conv (no bias) -> batch norm `bn` -> ReLU when relu.
+Map conv_bn(const std::map<std::string, std::vector<double>>& p, const std::string& name,
+            const std::string& bn, const Map& x, int64_t n, int64_t cout, int64_t k, int64_t stride,
+            bool depthwise, bool relu, const Norms& norms) {
+  Map h = conv(p, name, x, n, cout, k, stride, depthwise, false, ops::Activation::none);
+  const int64_t m = n * h.h * h.w;
+  const double eps = 1e-5;
+  if (norms.training) {
+    BatchNormForward f =
+        batch_norm_train(h.v, m, cout, param(p, bn + ".weight"), param(p, bn + ".bias"), eps);
+    h.v = std::move(f.y);
+    if (norms.stats) (*norms.stats)[bn] = {std::move(f.mean), std::move(f.var), m};
+  } else {
+    h.v = batch_norm_eval(h.v, m, cout, param(p, bn + ".weight"), param(p, bn + ".bias"),
+                          param(p, bn + ".running_mean"), param(p, bn + ".running_var"), eps);
+  }
+  if (relu)
+    for (double& v : h.v) v = v > 0 ? v : 0;
+  return h;
+}
+
 Map inverted_residual(const std::map<std::string, std::vector<double>>& p, const std::string& name,
-                      const Map& x, int64_t n, int64_t cout, int64_t k, int64_t stride, int64_t expansion) {
-  const auto relu = ops::Activation::relu, none = ops::Activation::none;
-  Map h = conv(p, name + ".layers.0", x, n, x.c * expansion, 1, 1, false, true, relu);
-  h = conv(p, name + ".layers.3", h, n, h.c, k, stride, true, true, relu);
-  h = conv(p, name + ".layers.6", h, n, cout, 1, 1, false, true, none);
+                      const Map& x, int64_t n, int64_t cout, int64_t k, int64_t stride, int64_t expansion,
+                      const Norms& norms) {
+  const std::string l = name + ".layers.";
+  Map h = conv_bn(p, l + "0", l + "1", x, n, x.c * expansion, 1, 1, false, true, norms);
+  h = conv_bn(p, l + "3", l + "4", h, n, h.c, k, stride, true, true, norms);
+  h = conv_bn(p, l + "6", l + "7", h, n, cout, 1, 1, false, false, norms);
   if (stride == 1 && x.c == cout)
     for (size_t i = 0; i < h.v.size(); ++i) h.v[i] += x.v[i];
   return h;
@@ -69,13 +97,14 @@ FpnMaps maps(const Map& m) {
 
 MnasFpnResult mnasnet_fpn(const backbone::MnasFpnConfig& config,
                           const std::map<std::string, std::vector<double>>& p, const std::vector<double>& x,
-                          int64_t n) {
+                          int64_t n, bool training, std::map<std::string, BatchStats>* batch_stats) {
   const auto d = config.depths();
-  const auto relu = ops::Activation::relu, none = ops::Activation::none;
+  const auto none = ops::Activation::none;
+  const Norms norms{training, batch_stats};
   Map h{x, config.height, config.width, 3};
-  h = conv(p, "conv0.0", h, n, d[0], 3, 2, false, true, relu);
-  h = conv(p, "conv0.3", h, n, d[0], 3, 1, true, true, relu);
-  h = conv(p, "conv0.6", h, n, d[1], 1, 1, false, true, none);
+  h = conv_bn(p, "conv0.0", "conv0.1", h, n, d[0], 3, 2, false, true, norms);
+  h = conv_bn(p, "conv0.3", "conv0.4", h, n, d[0], 3, 1, true, true, norms);
+  h = conv_bn(p, "conv0.6", "conv0.7", h, n, d[1], 1, 1, false, false, norms);
   const struct {
     const char* name;
     int64_t cout, k, expansion;
@@ -84,7 +113,7 @@ MnasFpnResult mnasnet_fpn(const backbone::MnasFpnConfig& config,
   for (int s = 0; s < 3; ++s) {
     for (int b = 0; b < 3; ++b)
       h = inverted_residual(p, std::string(stacks[s].name) + "." + std::to_string(b), h, n, stacks[s].cout,
-                            stacks[s].k, b == 0 ? 2 : 1, stacks[s].expansion);
+                            stacks[s].k, b == 0 ? 2 : 1, stacks[s].expansion, norms);
     level[s] = h;
   }
   MnasFpnResult r;

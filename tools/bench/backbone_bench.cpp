@@ -104,8 +104,14 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
 
   const Tensor x = Tensor::from(ctx, {n, config.height, config.width, 3},
                                 random_values(n * config.height * config.width * 3, 3), "image");
+  // Inference: eval mode, batch norms folded into the convs (the fold runs once, in the warm-up).
+  net.eval();
   const Timing fwd = time_it(ctx, o.repeats, [&](vk::Recorder& rec) { net.forward(rec, x); });
-  print_line(out, "forward", fwd_flops, fwd, n);
+  print_line(out, "forward (eval, BN folded)", fwd_flops, fwd, n);
+  // Training: batch statistics (and the running-statistics updates) in every norm.
+  net.train();
+  const Timing fwd_train = time_it(ctx, o.repeats, [&](vk::Recorder& rec) { net.forward(rec, x); });
+  print_line(out, "forward (train, batch stats)", fwd_flops, fwd_train, n);
 
   // Zero targets of the outputs' shapes.
   std::vector<Tensor> targets;
@@ -129,7 +135,7 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
     tape.backward(rec, nn::weighted_sum(rec, &tape, nn::weighted_sum(rec, &tape, lf, 1, lm, 1), 1, lc, 1));
   });
   tape.clear();
-  print_line(out, "forward + backward", 3 * fwd_flops, train, n);
+  print_line(out, "forward + backward (train)", 3 * fwd_flops, train, n);
 
   if (!o.no_split) {
     // Each conv alone on its own shapes, by kind: forward, and backward (dx except for the stem, dW, db).
@@ -175,7 +181,8 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
           << fmt("%6.2f", s.flops / (s.fwd_ms * 1e-3) * 1e-9) << " GFLOP/s  bwd " << fmt("%8.2f", s.bwd_ms)
           << " ms " << fmt("%6.2f", 2 * s.flops / (s.bwd_ms * 1e-3) * 1e-9) << " GFLOP/s\n";
     out << "    convs alone sum: fwd " << fmt("%.2f", conv_fwd_ms) << " ms, bwd " << fmt("%.2f", conv_bwd_ms)
-        << " ms; the rest of the network's time is adds, upsamples, losses and gradient zeroing\n";
+        << " ms; the rest of the network's time is batch norms, activations, adds, upsamples, losses and "
+           "gradient zeroing\n";
   }
 
   // The GEMM at 1024^3 in the same run, for comparison.
