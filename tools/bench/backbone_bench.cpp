@@ -125,7 +125,7 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
   }
   nn::Tape tape(ctx);
   tape.track(net.arena());
-  const Timing train = time_it(ctx, o.repeats, [&](vk::Recorder& rec) {
+  auto train_step = [&](vk::Recorder& rec) {
     tape.clear();
     net.zero_grad(rec);
     const auto y = net.forward(rec, x, &tape);
@@ -133,9 +133,27 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
     const Tensor lm = nn::mse_loss(rec, &tape, y.mid, targets[1]);
     const Tensor lc = nn::mse_loss(rec, &tape, y.coarse, targets[2]);
     tape.backward(rec, nn::weighted_sum(rec, &tape, nn::weighted_sum(rec, &tape, lf, 1, lm, 1), 1, lc, 1));
-  });
-  tape.clear();
+  };
+  const Timing train = time_it(ctx, o.repeats, train_step);
   print_line(out, "forward + backward (train)", 3 * fwd_flops, train, n);
+  {
+    // One more step, its device time by shader family (where training time goes besides the convs).
+    vk::Recorder rec(ctx);
+    train_step(rec);
+    rec.submit_and_wait();
+    std::map<std::string, std::pair<double, int>> by_family;
+    for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
+      auto& [ms, count] = by_family[e.shader.substr(0, e.shader.find('/'))];
+      ms += e.ms();
+      ++count;
+    }
+    ctx.profiler()->clear();
+    out << "  one training step by shader family (device ms, dispatches):";
+    for (const auto& [family, v] : by_family)
+      out << " " << family << " " << fmt("%.1f", v.first) << " (" << v.second << ")";
+    out << "\n";
+  }
+  tape.clear();
 
   if (!o.no_split) {
     // Each conv alone on its own shapes, by kind: forward, and backward (dx except for the stem, dW, db).
