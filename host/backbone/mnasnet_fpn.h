@@ -83,7 +83,9 @@ class ConvBnAct {
   ConvBnAct& operator=(const ConvBnAct&) = delete;
 
   Tensor forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) const;
-  // Records the fold of the current running statistics now (the eval forward does it when stale).
+  // Records the fold of the current running statistics now (the eval forward does it when stale). The
+  // cache counts a recorded fold as done: if that recorder is dropped unsubmitted, fold again (or call
+  // MnasFpn::prepare_inference).
   void fold(vk::Recorder& rec) const;
 
   const ConvUnit& conv() const { return *conv_; }
