@@ -19,7 +19,8 @@ Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& w
   if (!wants_x && !wants_w && !wants_b) return y;
   const Tensor w = weight.value;
   tape->record("linear " + weight.name, {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "linear");
+    // The gradient may have been made for a reshape of y (the tape shares it): view it as y.
+    const Tensor dy = upstream(t, y, "linear").reshape(y.shape());
     ops::LinearGrads g;
     if (wants_x) g.dx = target_of(r, t, x);
     if (wants_w) g.dweight = target_of(r, t, w);
