@@ -1,10 +1,10 @@
 // The per-level sparse U-Net and its heads (host/volume_net/sparse_unet.h) on tiny voxel sets (a few
 // hundred voxels of a curved surface patch plus an isolated voxel in an odd-sized 23 x 19 x 17 grid, odd
-// widths): output shapes and parameter names; the forward against the double-precision reference
-// (tests/reference/sparse_unet, built from the op references) within 1e-4 · max|y| + 1e-3 |y|; the tape's
-// gradients of the input and of parameters across the network against central finite differences of the
-// reference (h = 1e-5) within 2e-3 · max|g| + 2e-2 |g|; the LevelNetwork adapter's sorting and
-// un-sorting; a safetensors round trip; and the whole coarse-to-fine pass (engine/nn/coarse_to_fine) with
+// widths, SPVCNN's point branch on and off): output shapes and parameter names; the forward against the
+// double-precision reference (tests/reference/sparse_unet, built from the op references) within 1e-4 · max|y|
+// + 1e-3 |y|; the tape's gradients of the input and of parameters across the network against central finite
+// differences of the reference (h = 1e-5) within 2e-3 · max|g| + 2e-2 |g|; the LevelNetwork adapter's sorting
+// and un-sorting; a safetensors round trip; and the whole coarse-to-fine pass (engine/nn/coarse_to_fine) with
 // the U-Net's own logits on a small rendered box room, which must finish with finite outputs.
 #include <gtest/gtest.h>
 
@@ -81,8 +81,18 @@ ref::PlainKernelMap plain(const ops::KernelMap& m) {
   return {m.kernel_volume, m.n_in, m.n_out, m.nbr.download<int32_t>()};
 }
 
+std::vector<ref::Coord> coords_of(const ops::SparseVoxels& s) {
+  const auto c = s.coords.download<int32_t>();
+  std::vector<ref::Coord> out(c.size() / 4);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]};
+  return out;
+}
+
+// The GPU's kernel maps as arrays; the point map rebuilt by the reference from the coordinates.
 ref::SparseUNetMapsRef plain_maps(const volume_net::UNetMaps& m) {
   ref::SparseUNetMapsRef r;
+  if (m.points)
+    r.points = ref::point_voxel_map(small_grid(), coords_of(m.s0), m.s0.stride, coords_of(m.s2), m.s2.stride);
   r.n[0] = m.s0.size();
   r.n[1] = m.s1.size();
   r.n[2] = m.s2.size();
@@ -119,7 +129,8 @@ std::vector<double> ref_mlp(const ref::ParamValues& p, const std::string& name, 
 
 RefOutputs reference(const SparseUNetConfig& c, const ref::ParamValues& p, const ref::SparseUNetMapsRef& maps,
                      const std::vector<double>& x) {
-  ref::SparseUNetShapeRef s{c.input_channels[0], c.level_widths(0), c.norm_groups, c.norm_eps};
+  ref::SparseUNetShapeRef s{c.input_channels[0], c.level_widths(0), c.norm_groups, c.norm_eps,
+                            c.point_branch};
   RefOutputs o;
   o.features = ref::sparse_unet(s, p, "sp_convs.0.", maps, x);
   const int64_t n = maps.n[0], c4 = s.c[4], h = c.finest_head_hidden();
@@ -145,6 +156,8 @@ TEST_F(SparseUNet, ShapesAndParameterNames) {
   EXPECT_EQ(arena.at("sp_convs.0.up1.0.net.0.kernel").shape, (Shape{8, 12, 8}));
   EXPECT_EQ(arena.at("sp_convs.0.up1.1.0.net.0.kernel").shape, (Shape{27, 16, 8}));
   EXPECT_EQ(arena.at("sp_convs.0.up2.1.0.downsample.0.kernel").shape, (Shape{1, 10, 6}));
+  EXPECT_EQ(arena.at("sp_convs.0.point_transforms.0.0.weight").shape, (Shape{12, 4}));
+  EXPECT_EQ(arena.at("sp_convs.0.point_transforms.1.1.weight").shape, (Shape{6}));
   EXPECT_EQ(arena.at("occ_preds.0.weight").shape, (Shape{1, 6}));
   EXPECT_EQ(arena.at("normal_pred.fc0.weight").shape, (Shape{5, 6}));
   EXPECT_EQ(arena.at("embedding_pred.weight").shape, (Shape{3, 6}));
@@ -157,7 +170,7 @@ TEST_F(SparseUNet, ShapesAndParameterNames) {
   const Tensor x = Tensor::from(ctx(), {n, 5}, random_floats(rng, size_t(n * 5)), "x");
   ops::KernelMapCache cache(ctx(), {small_grid()});
   vk::Recorder rec(ctx());
-  const volume_net::LevelResult r = net.forward(rec, nullptr, cache, 0, set, x);
+  const volume_net::LevelResult r = net.forward(rec, nullptr, cache, small_grid(), 0, set, x);
   rec.submit_and_wait();
   EXPECT_EQ(r.features.shape(), (Shape{n, 6}));
   EXPECT_EQ(r.heads.occupancy.shape(), (Shape{n}));
@@ -172,25 +185,26 @@ TEST_F(SparseUNet, ShapesAndParameterNames) {
   SparseVoxelNet net2(two);
   net2.materialize(ctx(), 5);
   vk::Recorder rec2(ctx());
-  const volume_net::LevelResult r0 = net2.forward(rec2, nullptr, cache, 0, set, x);
+  const volume_net::LevelResult r0 = net2.forward(rec2, nullptr, cache, small_grid(), 0, set, x);
   rec2.submit_and_wait();
   EXPECT_TRUE(r0.heads.occupancy.defined());
   EXPECT_FALSE(r0.heads.normal.defined());
   EXPECT_FALSE(r0.heads.embedding.defined());
 }
 
-TEST_F(SparseUNet, ForwardMatchesReference) {
-  const SparseUNetConfig config = small_config();
+void forward_matches_reference(vk::Context& ctx, bool point_branch) {
+  SparseUNetConfig config = small_config();
+  config.point_branch = point_branch;
   SparseVoxelNet net(config);
-  net.materialize(ctx(), 7);
-  const ops::SparseVoxels set = sorted_set(ctx(), patch_coords());
+  net.materialize(ctx, 7);
+  const ops::SparseVoxels set = sorted_set(ctx, patch_coords());
   const int64_t n = set.size();
   nn::Rng rng(2);
   const auto xv = random_floats(rng, size_t(n * 5));
-  const Tensor x = Tensor::from(ctx(), {n, 5}, xv, "x");
-  ops::KernelMapCache cache(ctx(), {small_grid()});
-  vk::Recorder rec(ctx());
-  const volume_net::UNetMaps maps = volume_net::build_unet_maps(rec, cache, set);
+  const Tensor x = Tensor::from(ctx, {n, 5}, xv, "x");
+  ops::KernelMapCache cache(ctx, {small_grid()});
+  vk::Recorder rec(ctx);
+  const volume_net::UNetMaps maps = net.build_maps(rec, cache, small_grid(), set);
   const Tensor f = net.unet(0).forward(rec, nullptr, maps, x);
   const volume_net::LevelHeads h = net.heads(rec, nullptr, 0, f);
   rec.submit_and_wait();
@@ -205,6 +219,14 @@ TEST_F(SparseUNet, ForwardMatchesReference) {
   check(h.offset, want.offset, "offset");
   check(h.center, want.center, "center");
   check(h.embedding, want.embedding, "embedding");
+}
+
+TEST_F(SparseUNet, ForwardMatchesReference) {
+  forward_matches_reference(ctx(), true);
+}
+
+TEST_F(SparseUNet, ForwardMatchesReferenceWithoutPointBranch) {
+  forward_matches_reference(ctx(), false);
 }
 
 TEST_F(SparseUNet, GradientsMatchFiniteDifferences) {
@@ -222,7 +244,7 @@ TEST_F(SparseUNet, GradientsMatchFiniteDifferences) {
   volume_net::UNetMaps maps;
   {
     vk::Recorder rec(ctx());
-    maps = volume_net::build_unet_maps(rec, cache, set);
+    maps = net.build_maps(rec, cache, small_grid(), set);
     rec.submit_and_wait();
   }
   nn::Tape tape(ctx());
@@ -285,6 +307,7 @@ TEST_F(SparseUNet, GradientsMatchFiniteDifferences) {
        {"sp_convs.0.stem.0.kernel", "sp_convs.0.stem.1.weight", "sp_convs.0.stage1.0.net.0.kernel",
         "sp_convs.0.stage1.1.downsample.0.kernel", "sp_convs.0.stage2.2.net.4.bias",
         "sp_convs.0.up1.0.net.0.kernel", "sp_convs.0.up2.1.0.net.3.kernel", "sp_convs.0.up2.1.1.net.1.weight",
+        "sp_convs.0.point_transforms.0.0.weight", "sp_convs.0.point_transforms.1.1.bias",
         "occ_preds.0.weight", "normal_pred.fc0.weight", "embedding_pred.bias"}) {
     const nn::Parameter& p = net.arena().at(name);
     check(params.at(name), p.grad.download<float>(), name, 6);
@@ -325,7 +348,8 @@ TEST_F(SparseUNet, LevelNetworkSortsAndRestoresTheLevelOrder) {
 
   ops::KernelMapCache cache(ctx(), {small_grid()});
   vk::Recorder rec2(ctx());
-  const auto direct = net.forward(rec2, nullptr, cache, 0, set, Tensor::from(ctx(), {n, 5}, xs, "x"));
+  const auto direct =
+      net.forward(rec2, nullptr, cache, small_grid(), 0, set, Tensor::from(ctx(), {n, 5}, xs, "x"));
   rec2.submit_and_wait();
   const auto df = direct.features.download<float>(), dl = direct.heads.occupancy.download<float>(),
              dn = direct.heads.normal.download<float>();

@@ -12,6 +12,7 @@ void add_bench_backproject(CLI::App& bench, GlobalOptions& g);  // cmd_bench_bac
 void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g);   // cmd_bench_kernel_map.cpp
 void add_bench_alloc(CLI::App& bench, GlobalOptions& g);        // cmd_bench_alloc.cpp
 void add_bench_sparse(CLI::App& bench, GlobalOptions& g);       // cmd_bench_sparse.cpp
+void add_bench_fragment(CLI::App& bench, GlobalOptions& g);     // cmd_bench_fragment.cpp
 
 namespace {
 
@@ -55,6 +56,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_alloc(*bench, g);
   add_bench_sparse(*bench, g);
   add_bench_backbone(*bench, g);
+  add_bench_fragment(*bench, g);
 }
 
 }  // namespace uniplane::cli

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <string>
 
+#include "engine/nn/combine.h"
+#include "engine/nn/functional_point.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/vk/context.h"
@@ -31,7 +33,8 @@ double conv_flops(const SparseConv& c, const ops::KernelMap& m) {
 
 }  // namespace
 
-UNetMaps build_unet_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const ops::SparseVoxels& set) {
+UNetMaps build_unet_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const ops::SparseVoxels& set,
+                         const ops::FragmentGrid* point_grid) {
   UNetMaps m;
   m.s0 = set;
   const ops::Downsampled& d0 = cache.down(set);
@@ -47,16 +50,13 @@ UNetMaps build_unet_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const op
     m.subm[i] = &cache.submanifold(rec, *sets[i]);
     m.identity[i] = &cache.identity(rec, *sets[i]);
   }
+  if (point_grid) m.points = ops::point_voxel_map(rec, *point_grid, m.s0, m.s2);
   return m;
 }
 
 SparseUNet::SparseUNet(int64_t in_channels, const std::array<int64_t, 5>& c, const NormOptions& norm,
                        bool point_branch)
     : in_channels_(in_channels), widths_(c), point_branch_(point_branch) {
-  if (point_branch)
-    throw Error(
-        "sparse U-Net: the point branch needs the point ops (engine/ops/point_voxel.h), not merged yet; set "
-        "\"point_branch\": false");
   stem_ = &add_module<ConvBlock>("stem", 27, in_channels, c[0], norm, /*nested=*/false);
   auto& stage1 = add_module<nn::Module>("stage1");
   down1_ = &stage1.add_module<ConvBlock>("0", 8, c[0], c[0], norm);
@@ -76,6 +76,11 @@ SparseUNet::SparseUNet(int64_t in_channels, const std::array<int64_t, 5>& c, con
   auto& up2_res = up2.add_module<nn::Module>("1");
   res4a_ = &up2_res.add_module<ResidualBlock>("0", c[4] + c[0], c[4], norm);
   res4b_ = &up2_res.add_module<ResidualBlock>("1", c[4], c[4], norm);
+  if (point_branch) {
+    auto& pt = add_module<nn::Module>("point_transforms");
+    point0_ = &pt.add_module<PointTransform>("0", c[0], c[2], norm);
+    point1_ = &pt.add_module<PointTransform>("1", c[2], c[4], norm);
+  }
 }
 
 Tensor SparseUNet::forward(vk::Recorder& rec, nn::Tape* tape, const UNetMaps& m, const Tensor& x) const {
@@ -89,6 +94,13 @@ Tensor SparseUNet::forward(vk::Recorder& rec, nn::Tape* tape, const UNetMaps& m,
   Tensor x2 = down2_->forward(rec, tape, x1, *m.down[1]);
   x2 = res2a_->forward(rec, tape, x2, *m.subm[2], *m.identity[2]);
   x2 = res2b_->forward(rec, tape, x2, *m.subm[2], *m.identity[2]);
+  Tensor z1;
+  if (point_branch_) {
+    if (!m.points)
+      throw Error("sparse U-Net: the point branch needs the point map (build_unet_maps point_grid)");
+    z1 = nn::add(rec, tape, nn::devoxelize(rec, tape, *m.points, x2), point0_->forward(rec, tape, x0));
+    x2 = nn::voxelize_mean(rec, tape, *m.points, z1);
+  }
   Tensor y3 = up1_->forward(rec, tape, x2, *m.up[1]);
   y3 = nn::concat_columns(rec, tape, y3, x1);
   y3 = res3a_->forward(rec, tape, y3, *m.subm[1], *m.identity[1]);
@@ -96,7 +108,8 @@ Tensor SparseUNet::forward(vk::Recorder& rec, nn::Tape* tape, const UNetMaps& m,
   Tensor y4 = up2_->forward(rec, tape, y3, *m.up[0]);
   y4 = nn::concat_columns(rec, tape, y4, x0);
   y4 = res4a_->forward(rec, tape, y4, *m.subm[0], *m.identity[0]);
-  return res4b_->forward(rec, tape, y4, *m.subm[0], *m.identity[0]);
+  y4 = res4b_->forward(rec, tape, y4, *m.subm[0], *m.identity[0]);
+  return point_branch_ ? nn::add(rec, tape, y4, point1_->forward(rec, tape, z1)) : y4;
 }
 
 std::vector<SparseUNet::ConvUse> SparseUNet::convs(const UNetMaps& m) const {
@@ -125,6 +138,7 @@ std::vector<SparseUNet::ConvUse> SparseUNet::convs(const UNetMaps& m) const {
 double SparseUNet::forward_flops(const UNetMaps& m) const {
   double f = 0;
   for (const ConvUse& c : convs(m)) f += conv_flops(*c.conv, *c.map);
+  if (point_branch_) f += 2.0 * double(m.s0.size()) * double(widths_[2] * (widths_[0] + widths_[4]));
   return f;
 }
 
@@ -166,9 +180,15 @@ double SparseVoxelNet::heads_flops(size_t level, int64_t rows) const {
   return f;
 }
 
+UNetMaps SparseVoxelNet::build_maps(vk::Recorder& rec, ops::KernelMapCache& cache,
+                                    const ops::FragmentGrid& grid, const ops::SparseVoxels& set) const {
+  return build_unet_maps(rec, cache, set, config_.point_branch ? &grid : nullptr);
+}
+
 LevelResult SparseVoxelNet::forward(vk::Recorder& rec, nn::Tape* tape, ops::KernelMapCache& cache,
-                                    size_t level, const ops::SparseVoxels& set, const Tensor& input) const {
-  const UNetMaps maps = build_unet_maps(rec, cache, set);
+                                    const ops::FragmentGrid& grid, size_t level, const ops::SparseVoxels& set,
+                                    const Tensor& input) const {
+  const UNetMaps maps = build_maps(rec, cache, grid, set);
   LevelResult r;
   r.features = unet(level).forward(rec, tape, maps, input);
   r.heads = heads(rec, tape, level, r.features);
@@ -213,7 +233,7 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
       return out;
     };
     const UNetMaps maps =
-        stage_run(stage.maps_ms, [&](vk::Recorder& r) { return build_unet_maps(r, cache, sorted.set); });
+        stage_run(stage.maps_ms, [&](vk::Recorder& r) { return net.build_maps(r, cache, grid, sorted.set); });
     const Tensor features = stage_run(stage.unet_ms, [&](vk::Recorder& r) {
       return net.unet(level).forward(r, nullptr, maps, ops::gather_rows(r, input, sorted.first));
     });

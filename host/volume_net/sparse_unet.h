@@ -11,10 +11,14 @@
 //   y4 = up2       : 2³ transposed conv (c3 → c4) + norm + ReLU, [y4 | x0],
 //                    ResBlock(c4 + c0 → c4), ResBlock(c4)                                    s
 //   out = y4 (N, c4)
+// With the point branch (SPVCNN; config point_branch, the default) the level's voxels are also the
+// points (so SPVCNN's voxel_to_point / point_to_voxel at the level's own stride are the identity):
+//   z1 = devoxelize(x2 → points) + PointTransform(c0 → c2)(x0)      (engine/ops/point_voxel.h, trilinear)
+//   up1 then starts from voxelize_mean(z1 → x2's set) instead of x2
+//   out = y4 + PointTransform(c2 → c4)(z1)
 // A ResBlock is relu(norm(conv3(relu(norm(conv3(x))))) + shortcut), the shortcut a 1x1 conv + norm when
 // the channels change (sparse_blocks.h). Kernel maps come from an ops::KernelMapCache (dense index-grid
-// lookups for fragments), each built once per forward. The point branch of SPVCNN (config point_branch)
-// needs the point ops of engine/ops/point_voxel.h and is refused until they are merged.
+// lookups for fragments), each built once per forward. (SPVCNN's dropout before up1 is left out.)
 //
 // Heads (SparseVoxelNet): occupancy logit Linear(c4 → 1) per level ("occ_preds.<l>"); at the finest level
 // the per-voxel plane parameters, each a small MLP c4 → h → k with ReLU (PlanarRecon's heads are Linear,
@@ -31,12 +35,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/layers.h"
 #include "engine/nn/module.h"
 #include "engine/ops/kernel_map.h"
+#include "engine/ops/point_voxel.h"
 #include "host/volume_net/sparse_blocks.h"
 #include "host/volume_net/sparse_unet_config.h"
 
@@ -47,22 +53,27 @@ struct UNetMaps {
   ops::SparseVoxels s0, s1, s2;  // strides s, 2s, 4s
   const ops::KernelMap* subm[3] = {};
   const ops::KernelMap* identity[3] = {};
-  const ops::KernelMap* down[2] = {};  // s0 → s1, s1 → s2
-  const ops::KernelMap* up[2] = {};    // s1 → s0, s2 → s1
+  const ops::KernelMap* down[2] = {};        // s0 → s1, s1 → s2
+  const ops::KernelMap* up[2] = {};          // s1 → s0, s2 → s1
+  std::optional<ops::PointVoxelMap> points;  // s0 (the points) ↔ s2, for the point branch
 };
 // Records the map builds into rec (the strided ones submit and wait once: sort_unique); `set` must be
-// sorted (ops::sort_unique) and its coordinates ready.
-UNetMaps build_unet_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const ops::SparseVoxels& set);
+// sorted (ops::sort_unique) and its coordinates ready. With point_grid (the fragment grid) the point
+// branch's map is built too.
+UNetMaps build_unet_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const ops::SparseVoxels& set,
+                         const ops::FragmentGrid* point_grid = nullptr);
 
 class SparseUNet : public nn::Module {
  public:
   SparseUNet(int64_t in_channels, const std::array<int64_t, 5>& widths, const NormOptions& norm,
              bool point_branch);
-  // (maps.s0.size(), c4) from x (maps.s0.size(), in_channels), rows in the order of maps.s0.
+  // (maps.s0.size(), c4) from x (maps.s0.size(), in_channels), rows in the order of maps.s0. With the
+  // point branch, maps.points must be set.
   Tensor forward(vk::Recorder& rec, nn::Tape* tape, const UNetMaps& maps, const Tensor& x) const;
 
   int64_t in_channels() const { return in_channels_; }
   int64_t out_channels() const { return widths_[4]; }
+  bool point_branch() const { return point_branch_; }
   const std::array<int64_t, 5>& widths() const { return widths_; }
   // Every convolution of one forward in order, with the map it runs on (for FLOP counts and peers).
   struct ConvUse {
@@ -71,7 +82,8 @@ class SparseUNet : public nn::Module {
   };
   std::vector<ConvUse> convs(const UNetMaps& maps) const;
   // Multiply-adds x 2 of the convolutions of one forward on these maps, counting only the gathered
-  // pairs of each map (downloads the maps, so they must be ready). Norms and ReLUs are not counted.
+  // pairs of each map (downloads the maps, so they must be ready), plus the point transforms. Norms,
+  // ReLUs and the point-voxel interpolations are not counted.
   double forward_flops(const UNetMaps& maps) const;
 
  private:
@@ -109,9 +121,13 @@ class SparseVoxelNet : public nn::Module {
 
   // The heads on a level's U-Net output.
   LevelHeads heads(vk::Recorder& rec, nn::Tape* tape, size_t level, const Tensor& features) const;
-  // U-Net and heads on a sorted set (its maps from `cache`).
-  LevelResult forward(vk::Recorder& rec, nn::Tape* tape, ops::KernelMapCache& cache, size_t level,
-                      const ops::SparseVoxels& set, const Tensor& input) const;
+  // The maps the net needs on a sorted set (with the point map when the config has the point branch).
+  UNetMaps build_maps(vk::Recorder& rec, ops::KernelMapCache& cache, const ops::FragmentGrid& grid,
+                      const ops::SparseVoxels& set) const;
+  // U-Net and heads on a sorted set inside `grid` (its maps from `cache`).
+  LevelResult forward(vk::Recorder& rec, nn::Tape* tape, ops::KernelMapCache& cache,
+                      const ops::FragmentGrid& grid, size_t level, const ops::SparseVoxels& set,
+                      const Tensor& input) const;
   double heads_flops(size_t level, int64_t rows) const;
 
  private:

@@ -16,9 +16,8 @@
 //                     differ between training and inference (running averages); group norm computes the
 //                     same thing in both (engine/ops/group_norm.h).
 //   "norm_eps":       the norms' epsilon. Default 1e-5.
-//   "point_branch":   SPVCNN's point branch (the two point transforms, devoxelize / voxelize_mean through
-//                     the coarsest stage). Default false: the point ops (engine/ops/point_voxel.h) are not
-//                     merged yet.
+//   "point_branch":   SPVCNN's point branch (the two point transforms, trilinear devoxelize / voxelize_mean
+//                     through the coarsest stage, engine/ops/point_voxel.h). Default true (PlanarRecon).
 //   "embedding_channels": C_ξ, the channels of the per-voxel embedding ξ at the finest level that the
 //                     plane decoder uses (UniPlane §3 "Transformers-based Plane Detection": "per voxel
 //                     embedding ξ_voxel ∈ C_ξ × D³"; the paper gives no value). Default 32.
@@ -43,7 +42,7 @@ struct SparseUNetConfig {
   std::vector<int64_t> input_channels{162, 178, 98};
   int norm_groups = 8;
   double norm_eps = 1e-5;
-  bool point_branch = false;
+  bool point_branch = true;
   int64_t embedding_channels = 32;
   int64_t head_hidden = 0;
 

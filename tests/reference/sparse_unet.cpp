@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "tests/reference/group_norm.h"
+#include "tests/reference/linear.h"
 #include "tests/reference/sparse_conv.h"
 
 namespace uniplane::ref {
@@ -36,6 +37,13 @@ struct Net {
   std::vector<double> block(const std::string& name, const std::vector<double>& x, const PlainKernelMap& m,
                             int64_t cin, int64_t cout) const {
     return relu(norm(name + ".1", conv(name + ".0", x, m, cin, cout), cout));
+  }
+  // relu(norm(x W^T + b)): SPVCNN's point transform.
+  std::vector<double> point_transform(const std::string& name, const std::vector<double>& x, int64_t cin,
+                                      int64_t cout) const {
+    const auto h = linear(x, int64_t(x.size()) / cin, at(name + ".0.weight"), at(name + ".0.bias"), cin, cout,
+                          ops::Activation::none);
+    return relu(norm(name + ".1", h, cout));
   }
   std::vector<double> res(const std::string& name, const std::vector<double>& x, const PlainKernelMap& subm,
                           int64_t cin, int64_t cout) const {
@@ -78,6 +86,13 @@ std::vector<double> sparse_unet(const SparseUNetShapeRef& s, const ParamValues& 
   auto x2 = net.block("stage2.0.net", x1, m.down[1], c[1], c[1]);
   x2 = net.res("stage2.1", x2, m.subm[2], c[1], c[2]);
   x2 = net.res("stage2.2", x2, m.subm[2], c[2], c[2]);
+  std::vector<double> z1;
+  if (s.point_branch) {
+    z1 = devoxelize(m.points, x2, c[2]);
+    const auto t = net.point_transform("point_transforms.0", x0, c[0], c[2]);
+    for (size_t i = 0; i < z1.size(); ++i) z1[i] += t[i];
+    x2 = voxelize_mean(m.points, z1, c[2]);
+  }
   auto y3 = net.block("up1.0.net", x2, m.up[1], c[2], c[3]);
   y3 = concat(y3, c[3], x1, c[1]);
   y3 = net.res("up1.1.0", y3, m.subm[1], c[3] + c[1], c[3]);
@@ -85,7 +100,12 @@ std::vector<double> sparse_unet(const SparseUNetShapeRef& s, const ParamValues& 
   auto y4 = net.block("up2.0.net", y3, m.up[0], c[3], c[4]);
   y4 = concat(y4, c[4], x0, c[0]);
   y4 = net.res("up2.1.0", y4, m.subm[0], c[4] + c[0], c[4]);
-  return net.res("up2.1.1", y4, m.subm[0], c[4], c[4]);
+  y4 = net.res("up2.1.1", y4, m.subm[0], c[4], c[4]);
+  if (s.point_branch) {
+    const auto t = net.point_transform("point_transforms.1", z1, c[2], c[4]);
+    for (size_t i = 0; i < y4.size(); ++i) y4[i] += t[i];
+  }
+  return y4;
 }
 
 }  // namespace uniplane::ref

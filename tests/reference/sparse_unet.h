@@ -1,6 +1,6 @@
 // Double-precision reference of the per-level sparse U-Net (host/volume_net/sparse_unet.h), assembled
-// from the op references (sparse_conv, group_norm, linear): the same layer sequence, parameters by their
-// dotted names, kernel maps given as plain arrays (the GPU maps downloaded; engine/ops/kernel_map is
+// from the op references (sparse_conv, group_norm, linear, point_voxel): the same layer sequence, parameters
+// by their dotted names, kernel maps given as plain arrays (the GPU maps downloaded; engine/ops/kernel_map is
 // checked against the CPU maps by its own tests).
 #pragma once
 
@@ -9,6 +9,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include "tests/reference/point_voxel.h"
 
 namespace uniplane::ref {
 
@@ -21,6 +23,7 @@ struct PlainKernelMap {
 struct SparseUNetMapsRef {
   int64_t n[3] = {0, 0, 0};  // voxels at strides s, 2s, 4s
   PlainKernelMap subm[3], down[2], up[2];
+  RefPointVoxelMap points;  // s0 ↔ s2 (tests/reference/point_voxel), for the point branch
 };
 
 struct SparseUNetShapeRef {
@@ -28,6 +31,7 @@ struct SparseUNetShapeRef {
   std::array<int64_t, 5> c{};
   int groups = 1;
   double eps = 1e-5;
+  bool point_branch = false;
 };
 
 using ParamValues = std::map<std::string, std::vector<double>>;
