@@ -141,6 +141,8 @@ class SparseVoxelNet : public nn::Module {
 // Per level timings and sizes the LevelNetwork can report (wall-clock ms of its own submissions).
 struct LevelNetworkStage {
   int64_t voxels = 0;
+  // maps_ms: the sort of the level's voxels and every kernel / point map; unet_ms: the gather into sorted
+  // order and the U-Net; heads_ms: the heads.
   double maps_ms = 0, unet_ms = 0, heads_ms = 0;
   double unet_flops = 0, heads_flops = 0;  // filled when LevelNetworkOptions::count_flops
 };
