@@ -12,6 +12,7 @@ void add_bench_backproject(CLI::App& bench, GlobalOptions& g);  // cmd_bench_bac
 void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g);   // cmd_bench_kernel_map.cpp
 void add_bench_alloc(CLI::App& bench, GlobalOptions& g);        // cmd_bench_alloc.cpp
 void add_bench_sparse(CLI::App& bench, GlobalOptions& g);       // cmd_bench_sparse.cpp
+void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_point_voxel.cpp
 
 namespace {
 
@@ -54,6 +55,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_kernel_map(*bench, g);
   add_bench_alloc(*bench, g);
   add_bench_sparse(*bench, g);
+  add_bench_point_voxel(*bench, g);
   add_bench_backbone(*bench, g);
 }
 

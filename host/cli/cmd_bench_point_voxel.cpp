@@ -1,0 +1,31 @@
+// `uniplane bench point-voxel` (registered by cmd_bench.cpp): SPVCNN's point branch ops.
+#include <iostream>
+#include <memory>
+
+#include "engine/vk/error.h"
+#include "host/cli/commands.h"
+#include "tools/bench/point_voxel_bench.h"
+
+namespace uniplane::cli {
+
+void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g) {
+  auto o = std::make_shared<bench::PointVoxelBenchOptions>();
+  auto* cmd = bench.add_subcommand("point-voxel",
+                                   "SPVCNN point branch on a fragment's wall voxels: trilinear devoxelize, "
+                                   "mean voxelize and their backwards vs an OpenMP CPU peer");
+  cmd->add_option("--fragment", o->fragment, "Fragment size in finest voxels (x y z)")->capture_default_str();
+  cmd->add_option("--ratio", o->ratio, "Coarse stride / point stride")->capture_default_str();
+  cmd->add_option("--channels", o->channels, "Feature channels")->capture_default_str();
+  cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
+  cmd->add_option("--peer-threads", o->peer_threads, "OpenMP threads of the CPU peer")->capture_default_str();
+  cmd->callback([o, &g] {
+    vk::ContextOptions co = context_options(g);
+    co.profile = true;  // the kernel-only figures come from per-dispatch timestamps
+    vk::Context ctx(co);
+    const int rc = bench::run_point_voxel_bench(ctx, *o, std::cout);
+    finish_profile(ctx, g);
+    if (rc != 0) throw Error("bench point-voxel: a shader result disagrees with the CPU peer");
+  });
+}
+
+}  // namespace uniplane::cli
