@@ -87,6 +87,11 @@ ref::RefPointVoxelMap check_case(vk::Context& ctx, const ops::FragmentGrid& grid
   EXPECT_TRUE(ref::all_close(m.corner_weights.download<float>(), want.corner_weights, 1e-6, 0));
   EXPECT_EQ(m.cell_rows.download<int32_t>(), want.cell_rows);
   EXPECT_EQ(m.cell_counts.download<int32_t>(), want.cell_counts);
+  // The transposed lists hold every corner with a weight (and every cell member, k = 0).
+  uint32_t entries = 0;
+  for (size_t e = 0; e < want.corner_rows.size(); ++e)
+    entries += want.corner_rows[e] >= 0 && (e < size_t(np) || want.corner_weights[e] != 0);
+  EXPECT_EQ(m.voxel_offsets.download<uint32_t>().back(), entries);
   EXPECT_TRUE(ref::all_close(dev.download<float>(), ref::devoxelize(want, widen(xv), channels), 1e-5, 1e-5));
   EXPECT_TRUE(ref::all_close(dev_b.download<float>(), ref::devoxelize_backward(want, widen(gp), channels),
                              1e-5, 1e-5));

@@ -28,6 +28,23 @@ void check_set(const SparseVoxels& set, const char* what) {
           std::string(what) + ": 2^28 or more voxels are not supported");
 }
 
+// Feature operands are texel buffers: rgba32f when whole rows of vec4s line up, r32f otherwise.
+bool vec4_features(const Tensor& t) {
+  return t.dim(1) % 4 == 0 && t.offset() % 16 == 0;
+}
+
+const vk::Pipeline& feature_pipeline(vk::Context& ctx, const char* shader, bool vec4) {
+  return ctx.pipelines().get(shader, vk::SpecConstants().set(0, kLocal1D).set_bool(1, vec4));
+}
+
+vk::Arg feature_arg(vk::Context& ctx, const Tensor& t, bool vec4, const std::string& op) {
+  const uint64_t texels = vec4 ? uint64_t(t.numel()) / 4 : uint64_t(t.numel());
+  require(texels <= ctx.caps().max_texel_buffer_elements, op,
+          "'" + t.name() + "' (" + shape_string(t.shape()) + ") exceeds the device's texel buffer size (" +
+              std::to_string(ctx.caps().max_texel_buffer_elements) + " elements)");
+  return t.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT);
+}
+
 int ratio_of(const PointVoxelMap& m) {
   return m.coarse_stride / m.point_stride;
 }
@@ -45,7 +62,7 @@ uint32_t check_features(const Tensor& t, int64_t rows, const char* what, const s
 }
 
 void check_map(const PointVoxelMap& m, const std::string& op) {
-  require(m.corner_rows.defined() && m.cell_counts.defined() && m.point_grid.defined(), op,
+  require(m.corner_rows.defined() && m.cell_counts.defined() && m.voxel_offsets.defined(), op,
           "the point-voxel map is not built (use point_voxel_map)");
 }
 
@@ -78,13 +95,16 @@ PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const
   m.coarse_stride = coarse.stride;
   m.n_points = points.size();
   m.n_voxels = coarse.size();
-  // The backward gathers walk 8 cells of r³ positions: refuse ratios the device's loops cannot finish.
+  // The list-building passes probe 8 cells of r³ positions per voxel: refuse ratios the loops cannot finish.
   const uint64_t r = uint64_t(ratio_of(m));
   const uint64_t limit = loop_iteration_limit(ctx.caps());
   require(r <= 64 && 8 * r * r * r + 8 + 64 <= limit, kOp,
           "a stride ratio of " + std::to_string(r) + " needs " + std::to_string(8 * r * r * r) +
               " loop iterations per voxel, more than device '" + ctx.caps().name + "' runs (" +
               std::to_string(limit) + ")");
+  require(
+      uint64_t(8 * m.n_points) <= ctx.caps().max_texel_buffer_elements, kOp,
+      std::to_string(m.n_points) + " points: the 8 corners per point exceed the device's texel buffer size");
   m.point_coords = points.coords;
   m.coarse_coords = coarse.coords;
   m.point_grid = index_grid(rec, grid, VoxelLevel{points.stride, points.coords});
@@ -108,23 +128,39 @@ PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const
                  {"point_voxel_corners", std::to_string(m.n_points) + "->" + std::to_string(m.n_voxels),
                   40.0 * double(m.n_points), (16.0 + 9 * 24.0 + 8 * 8.0 + 4.0) * double(m.n_points)});
   }
-  if (m.n_voxels > 0) {
-    if (m.n_points == 0) {
-      fill_bits(rec, m.cell_counts, 0);
-    } else {
-      const struct {
-        uint32_t n_voxels;
-        int32_t point_stride, ratio, pnx, pny, pnz;
-      } cp{uint32_t(m.n_voxels), points.stride, int32_t(r), pd[0], pd[1], pd[2]};
-      const double lookups = double(r * r * r) * double(m.n_voxels);
-      rec.dispatch(pipeline(ctx, "point_voxel/cell_counts"),
-                   {points.coords.arg(kIvec4), coarse.coords.arg(kIvec4), m.point_grid.arg(),
-                    m.cell_rows.arg(), m.cell_counts.arg()},
-                   cp, grid_1d(uint64_t(m.n_voxels)),
-                   {"point_voxel_cell_counts", std::to_string(m.n_points) + "->" + std::to_string(m.n_voxels),
-                    lookups, 24.0 * lookups + 20.0 * double(m.n_voxels)});
-    }
+  // The transposed lists: counts (integer atomics from the points), a fixed-order scan, then each voxel
+  // writes its own list in order (voxel_entries.glsl).
+  m.voxel_offsets = Tensor::empty(ctx, {m.n_voxels + 1}, DType::u32, "pv_voxel_offsets");
+  m.voxel_points = Tensor::empty(ctx, {8 * m.n_points}, DType::i32, "pv_voxel_points");
+  m.voxel_weights = Tensor::empty(ctx, {8 * m.n_points}, DType::f32, "pv_voxel_weights");
+  if (m.n_points == 0 || m.n_voxels == 0) {
+    fill_bits(rec, m.voxel_offsets, 0);
+    if (m.n_voxels > 0) fill_bits(rec, m.cell_counts, 0);
+    return m;
   }
+  const Tensor entry_counts = Tensor::empty(ctx, {m.n_voxels}, DType::u32, "pv_entry_counts");
+  const struct {
+    uint32_t n_voxels, n_points;
+    int32_t point_stride, ratio, pnx, pny, pnz;
+  } vp{uint32_t(m.n_voxels), uint32_t(m.n_points), points.stride, int32_t(r), pd[0], pd[1], pd[2]};
+  const double probes = 8.0 * double(r * r * r) * double(m.n_voxels);
+  const std::string shape = std::to_string(m.n_points) + "->" + std::to_string(m.n_voxels);
+  fill_bits(rec, entry_counts, 0);
+  fill_bits(rec, m.cell_counts, 0);
+  const struct { uint32_t n_points; } ep{uint32_t(m.n_points)};
+  rec.dispatch(pipeline(ctx, "point_voxel/entry_counts"),
+               {m.corner_rows.arg(), m.corner_weights.arg(), entry_counts.arg(), m.cell_counts.arg()}, ep,
+               grid_1d(uint64_t(m.n_points)),
+               {"point_voxel_entry_counts", shape, 8.0 * double(m.n_points), 80.0 * double(m.n_points)});
+  const struct { uint32_t cells; } sp{uint32_t(m.n_voxels)};
+  rec.dispatch(ctx.pipelines().get("volume/exclusive_scan"), {entry_counts.arg(), m.voxel_offsets.arg()}, sp,
+               {1, 1, 1},
+               {"point_voxel_scan", std::to_string(m.n_voxels), double(m.n_voxels), 8.0 * m.n_voxels});
+  rec.dispatch(pipeline(ctx, "point_voxel/voxel_write"),
+               {coarse.coords.arg(kIvec4), m.point_grid.arg(), m.corner_rows.arg(), m.corner_weights.arg(),
+                m.voxel_offsets.arg(), m.voxel_points.arg(), m.voxel_weights.arg()},
+               vp, grid_1d(uint64_t(m.n_voxels)),
+               {"point_voxel_write", shape, 10.0 * probes, 12.0 * probes + 64.0 * double(m.n_points)});
   return m;
 }
 
@@ -144,9 +180,11 @@ Tensor devoxelize(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& vox
   require(work < (uint64_t(1) << 32), op, "too many points x channels");
   const struct { uint32_t n_points, channels, groups; } push{uint32_t(map.n_points), c, groups};
   const double pc = double(map.n_points) * c;
-  rec.dispatch(pipeline(ctx, "point_voxel/devoxelize"),
-               {map.corner_rows.arg(), map.corner_weights.arg(), voxel_features.arg(), out.arg()}, push,
-               grid_1d(work),
+  const bool vec4 = vec4_features(voxel_features);
+  rec.dispatch(feature_pipeline(ctx, "point_voxel/devoxelize", vec4),
+               {map.corner_rows.arg(VK_FORMAT_R32_SINT), map.corner_weights.arg(VK_FORMAT_R32_SFLOAT),
+                feature_arg(ctx, voxel_features, vec4, op), feature_arg(ctx, out, false, op)},
+               push, grid_1d(work),
                {op, shape_text(map, c), 16.0 * pc, 4.0 * (8 * pc + pc + 16.0 * double(map.n_points))});
   return out;
 }
@@ -166,31 +204,20 @@ void devoxelize_backward(vk::Recorder& rec, const PointVoxelMap& map, const Tens
   const uint32_t groups = div_up(c, 4);
   const uint64_t work = uint64_t(map.n_voxels) * groups;
   require(work < (uint64_t(1) << 32), op, "too many voxels x channels");
-  const int r = ratio_of(map);
-  const auto& pd = map.point_dims;
   const struct {
-    uint32_t n_voxels, n_points, channels, groups;
-    int32_t point_stride, ratio, pnx, pny, pnz;
-    uint32_t accumulate;
-  } push{uint32_t(map.n_voxels),
-         uint32_t(map.n_points),
-         c,
-         groups,
-         map.point_stride,
-         r,
-         pd[0],
-         pd[1],
-         pd[2],
-         grad_voxels.accumulate ? 1u : 0u};
-  // Each point reaches at most 8 voxels: 2 · 8 · C flops per point; every voxel-group probes 8 r³ positions.
-  const double probes = 8.0 * r * r * r * double(work);
+    uint32_t n_voxels, channels, groups, accumulate;
+  } push{uint32_t(map.n_voxels), c, groups, grad_voxels.accumulate ? 1u : 0u};
+  // Each point reaches at most 8 voxels: 2 · 8 · C flops and 8 (C + 2) reads per point at most.
   const double pc = double(map.n_points) * c;
-  rec.dispatch(pipeline(ctx, "point_voxel/devoxelize_backward"),
-               {map.point_coords.arg(kIvec4), map.coarse_coords.arg(kIvec4), map.point_grid.arg(),
-                map.corner_rows.arg(), map.corner_weights.arg(), grad_points.arg(), grad_voxels.tensor.arg()},
+  const bool vec4 = vec4_features(grad_points);
+  rec.dispatch(feature_pipeline(ctx, "point_voxel/devoxelize_backward", vec4),
+               {map.voxel_offsets.arg(VK_FORMAT_R32_UINT), map.voxel_points.arg(VK_FORMAT_R32_SINT),
+                map.voxel_weights.arg(VK_FORMAT_R32_SFLOAT), feature_arg(ctx, grad_points, vec4, op),
+                feature_arg(ctx, grad_voxels.tensor, false, op)},
                push, grid_1d(work),
                {op, shape_text(map, c), 16.0 * pc,
-                4.0 * (probes + 8 * pc + double(map.n_voxels) * c * (grad_voxels.accumulate ? 2 : 1))});
+                4.0 * (8 * pc + 16.0 * double(map.n_points) +
+                       double(map.n_voxels) * c * (grad_voxels.accumulate ? 2 : 1))});
 }
 
 Tensor devoxelize_backward(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& grad_points) {
@@ -215,20 +242,16 @@ Tensor voxelize_mean(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& 
   const uint32_t groups = div_up(c, 4);
   const uint64_t work = uint64_t(map.n_voxels) * groups;
   require(work < (uint64_t(1) << 32), op, "too many voxels x channels");
-  const int r = ratio_of(map);
-  const auto& pd = map.point_dims;
-  const struct {
-    uint32_t n_voxels, channels, groups;
-    int32_t point_stride, ratio, pnx, pny, pnz;
-  } push{uint32_t(map.n_voxels), c, groups, map.point_stride, r, pd[0], pd[1], pd[2]};
-  const double probes = double(r) * r * r * double(work);
+  const struct { uint32_t n_voxels, channels, groups; } push{uint32_t(map.n_voxels), c, groups};
   const double pc = double(map.n_points) * c;
-  rec.dispatch(pipeline(ctx, "point_voxel/voxelize_mean"),
-               {map.point_coords.arg(kIvec4), map.coarse_coords.arg(kIvec4), map.point_grid.arg(),
-                map.cell_rows.arg(), map.cell_counts.arg(), point_features.arg(), out.arg()},
+  const bool vec4 = vec4_features(point_features);
+  rec.dispatch(feature_pipeline(ctx, "point_voxel/voxelize_mean", vec4),
+               {map.voxel_offsets.arg(VK_FORMAT_R32_UINT), map.voxel_points.arg(VK_FORMAT_R32_SINT),
+                map.cell_counts.arg(VK_FORMAT_R32_SINT), feature_arg(ctx, point_features, vec4, op),
+                feature_arg(ctx, out, false, op)},
                push, grid_1d(work),
                {op, shape_text(map, c), pc + double(map.n_voxels) * c,
-                4.0 * (probes + pc + double(map.n_voxels) * c)});
+                4.0 * (pc + double(map.n_points) + double(map.n_voxels) * (c + 3))});
   return out;
 }
 
@@ -251,10 +274,12 @@ void voxelize_mean_backward(vk::Recorder& rec, const PointVoxelMap& map, const T
     uint32_t n_points, channels, groups, accumulate;
   } push{uint32_t(map.n_points), c, groups, grad_points.accumulate ? 1u : 0u};
   const double pc = double(map.n_points) * c;
+  const bool vec4 = vec4_features(grad_voxels);
   rec.dispatch(
-      pipeline(ctx, "point_voxel/voxelize_mean_backward"),
-      {map.cell_rows.arg(), map.cell_counts.arg(), grad_voxels.arg(), grad_points.tensor.arg()}, push,
-      grid_1d(work),
+      feature_pipeline(ctx, "point_voxel/voxelize_mean_backward", vec4),
+      {map.cell_rows.arg(VK_FORMAT_R32_SINT), map.cell_counts.arg(VK_FORMAT_R32_SINT),
+       feature_arg(ctx, grad_voxels, vec4, op), feature_arg(ctx, grad_points.tensor, false, op)},
+      push, grid_1d(work),
       {op, shape_text(map, c), pc, 4.0 * (pc * (grad_points.accumulate ? 3 : 2) + 8.0 * double(work))});
 }
 

@@ -11,7 +11,9 @@
 //
 // Both backwards are gathers in a fixed order, so they are deterministic (no float atomics): coarse voxel
 // j collects, for k = 0..7, the points of the cell c_j - S · o_k (positions in x-fastest order, looked up
-// in the points' dense index grid) whose corner k is j; point p reads its cell's gradient / count.
+// in the points' dense index grid) whose corner k is j; point p reads its cell's gradient / count. The map
+// lists each voxel's points once (integer-atomic counts, a fixed-order scan, then each voxel writes its
+// list), so the per-channel passes only walk real entries.
 //
 // Lookups use the dense index grids of the fragment (engine/ops/volume.h), so both sets must lie inside
 // the fragment grid: a point outside it (or one another batch's point shadows in the index grid) is
@@ -35,15 +37,22 @@ struct PointVoxelMap {
   Tensor corner_weights;  // (8, n_points) f32: renormalised trilinear weights (0 for missing corners)
   Tensor cell_rows;       // (n_points) i32: coarse row of floor(p/S)*S, or -1
   Tensor cell_counts;     // (n_voxels) i32: points per coarse voxel
-  // For the gathers over a coarse voxel's points:
-  Tensor point_coords;                  // (n_points, 4) i32, the points' coordinates
-  Tensor coarse_coords;                 // (n_voxels, 4) i32
-  Tensor point_grid;                    // the points' dense index grid (volume.h index_grid)
+  // The transposed map for the gathers over a coarse voxel's points: voxel j's entries are
+  // voxel_offsets[j] .. voxel_offsets[j + 1] of voxel_points / voxel_weights, in a fixed order (k = 0..7,
+  // then the positions of the cell c_j - S · o_k, x fastest), entries of weight 0 left out except for k = 0;
+  // its first cell_counts[j] entries are the points of its cell.
+  Tensor voxel_offsets;  // (n_voxels + 1) u32
+  Tensor voxel_points;   // (8 · n_points) i32: point rows (the first voxel_offsets[n_voxels] used)
+  Tensor voxel_weights;  // (8 · n_points) f32: their corner weights
+  Tensor point_coords;   // (n_points, 4) i32, the points' coordinates
+  Tensor coarse_coords;  // (n_voxels, 4) i32
+  Tensor point_grid;     // the points' dense index grid (volume.h index_grid)
   std::array<int32_t, 3> point_dims{};  // its (nx, ny, nz)
 };
 
 // Records into rec. Both sets sorted/unique (engine/ops/sparse_voxels.h); coarse.stride a multiple of
-// points.stride. Refuses ratios S / s whose gathers exceed the device's loop limit (8 (S/s)³ iterations).
+// points.stride. Refuses ratios S / s whose probe passes exceed the device's loop limit (8 (S/s)³
+// iterations per voxel).
 PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const SparseVoxels& points,
                               const SparseVoxels& coarse);
 

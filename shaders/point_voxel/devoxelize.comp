@@ -3,10 +3,10 @@
 // out[p, c..c+3] = Σ_k w[k, p] · voxel[rows[k, p], c..c+3]; one invocation per (point, 4 channels).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
-layout(std430, binding = 0) readonly buffer CornerRows { int corner_rows[]; };
-layout(std430, binding = 1) readonly buffer CornerWeights { float corner_w[]; };
-layout(std430, binding = 2) readonly buffer Voxel { float voxel[]; };  // (n_voxels, C)
-layout(std430, binding = 3) writeonly buffer Out { float out_f[]; };  // (n_points, C)
+layout(binding = 0) uniform isamplerBuffer corner_rows;  // r32i, (8, n_points)
+layout(binding = 1) uniform samplerBuffer corner_w;      // r32f, (8, n_points)
+layout(binding = 2) uniform samplerBuffer voxel;         // (n_voxels, C), r32f or rgba32f (kVec4)
+layout(binding = 3, r32f) uniform writeonly imageBuffer out_f;  // (n_points, C)
 layout(push_constant) uniform Push {
   uint n_points, channels, groups;
 } p;
@@ -18,11 +18,8 @@ void main() {
   const uint pt = i / p.groups, c = 4 * (i - pt * p.groups);
   vec4 acc = vec4(0.0);
   for (uint k = 0; k < 8; ++k) {
-    const int row = corner_rows[k * p.n_points + pt];
-    if (row >= 0) acc += corner_w[k * p.n_points + pt] * LOAD4(voxel, uint(row), c);
+    const int row = texelFetch(corner_rows, int(k * p.n_points + pt)).r;
+    if (row >= 0) acc += texelFetch(corner_w, int(k * p.n_points + pt)).r * load4(voxel, uint(row), c);
   }
-  out_f[pt * channels + c] = acc.x;
-  if (c + 1 < channels) out_f[pt * channels + c + 1] = acc.y;
-  if (c + 2 < channels) out_f[pt * channels + c + 2] = acc.z;
-  if (c + 3 < channels) out_f[pt * channels + c + 3] = acc.w;
+  IMAGE_WRITE4(out_f, pt, c, acc);
 }
