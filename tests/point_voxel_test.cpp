@@ -171,24 +171,26 @@ TEST_F(PointVoxelTest, RefusesBadStrides) {
   }
 }
 
-TEST_F(PointVoxelTest, TapeGradientsMatchFiniteDifferences) {
-  // loss = mse(devoxelize(voxelize_mean(x) + y) + devoxelize(y) + x, target): x reaches the loss through
-  // both ops and directly, y through devoxelize twice, so both backwards also accumulate.
+// loss = mse(devoxelize(voxelize_mean(x) + y) + devoxelize(y) + x, target): x reaches the loss through
+// both ops and directly, y through devoxelize twice, so both backwards also accumulate. C = 3 runs the
+// scalar kernels, C = 4 the rgba32f ones.
+void check_tape(vk::Context& ctx, int64_t ch) {
+  SCOPED_TRACE("C " + std::to_string(ch));
   std::mt19937 crng(41);
   const ops::FragmentGrid grid{{0, 0, 0}, 0.04, {9, 7, 6}};
   const auto points = random_set(crng, grid, 1, 0.35), coarse = random_set(crng, grid, 4, 0.7);
-  const int64_t np = int64_t(points.size()), nv = int64_t(coarse.size()), ch = 3;
+  const int64_t np = int64_t(points.size()), nv = int64_t(coarse.size());
   nn::Rng rng(8);
   const auto xv = random_floats(rng, size_t(np * ch)), yv = random_floats(rng, size_t(nv * ch)),
              tv = random_floats(rng, size_t(np * ch));
-  const Tensor x = Tensor::from(ctx(), {np, ch}, xv, "x"), y = Tensor::from(ctx(), {nv, ch}, yv, "y"),
-               target = Tensor::from(ctx(), {np, ch}, tv, "target");
-  nn::Tape tape(ctx());
+  const Tensor x = Tensor::from(ctx, {np, ch}, xv, "x"), y = Tensor::from(ctx, {nv, ch}, yv, "y"),
+               target = Tensor::from(ctx, {np, ch}, tv, "target");
+  nn::Tape tape(ctx);
   tape.track(x);
   tape.track(y);
-  vk::Recorder rec(ctx());
+  vk::Recorder rec(ctx);
   const ops::PointVoxelMap m =
-      ops::point_voxel_map(rec, grid, upload(ctx(), points, 1), upload(ctx(), coarse, 4));
+      ops::point_voxel_map(rec, grid, upload(ctx, points, 1), upload(ctx, coarse, 4));
   const Tensor direct = nn::devoxelize(rec, &tape, m, y);
   const Tensor v = nn::voxelize_mean(rec, &tape, m, x);
   const Tensor through = nn::devoxelize(rec, &tape, m, nn::add(rec, &tape, v, y));
@@ -225,6 +227,11 @@ TEST_F(PointVoxelTest, TapeGradientsMatchFiniteDifferences) {
     EXPECT_GT(max_abs(want), 0.0);
     EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-5 * max_abs(want), 1e-4));
   }
+}
+
+TEST_F(PointVoxelTest, TapeGradientsMatchFiniteDifferences) {
+  check_tape(ctx(), 3);
+  check_tape(ctx(), 4);
 }
 
 }  // namespace

@@ -14,6 +14,8 @@ namespace {
 
 constexpr const char* kOp = "point_voxel";
 constexpr VkFormat kIvec4 = VK_FORMAT_R32G32B32A32_SINT;
+constexpr VkFormat kInt = VK_FORMAT_R32_SINT;
+constexpr VkFormat kFloat = VK_FORMAT_R32_SFLOAT;
 
 const vk::Pipeline& pipeline(vk::Context& ctx, const char* shader) {
   return ctx.pipelines().get(shader, vk::SpecConstants().set(0, kLocal1D));
@@ -33,8 +35,10 @@ bool vec4_features(const Tensor& t) {
   return t.dim(1) % 4 == 0 && t.offset() % 16 == 0;
 }
 
-const vk::Pipeline& feature_pipeline(vk::Context& ctx, const char* shader, bool vec4) {
-  return ctx.pipelines().get(shader, vk::SpecConstants().set(0, kLocal1D).set_bool(1, vec4));
+// The shader for the feature layout: `shader` (r32f texels) or `shader`_vec4 (rgba32f in and out).
+const vk::Pipeline& feature_pipeline(vk::Context& ctx, const std::string& shader, bool vec4) {
+  return ctx.pipelines().get(vec4 ? shader + "_vec4" : shader,
+                             vk::SpecConstants().set(0, kLocal1D).set_bool(1, vec4));
 }
 
 vk::Arg feature_arg(vk::Context& ctx, const Tensor& t, bool vec4, const std::string& op) {
@@ -43,6 +47,14 @@ vk::Arg feature_arg(vk::Context& ctx, const Tensor& t, bool vec4, const std::str
           "'" + t.name() + "' (" + shape_string(t.shape()) + ") exceeds the device's texel buffer size (" +
               std::to_string(ctx.caps().max_texel_buffer_elements) + " elements)");
   return t.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT);
+}
+
+// The per-point kernels loop over the channels in steps of 4.
+void require_channel_loop(vk::Context& ctx, uint32_t channels, const std::string& op) {
+  const uint64_t limit = loop_iteration_limit(ctx.caps());
+  require(uint64_t(div_up(channels, 4)) + 64 <= limit, op,
+          std::to_string(channels) + " channels need more loop iterations than device '" + ctx.caps().name +
+              "' runs (" + std::to_string(limit) + ")");
 }
 
 int ratio_of(const PointVoxelMap& m) {
@@ -111,6 +123,9 @@ PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const
   m.point_dims = level_dims(grid, points.stride);
   const auto cd = level_dims(grid, coarse.stride);
   const Tensor coarse_grid = index_grid(rec, grid, VoxelLevel{coarse.stride, coarse.coords});
+  require(uint64_t(m.point_grid.numel()) <= ctx.caps().max_texel_buffer_elements, kOp,
+          "the points' index grid " + shape_string(m.point_grid.shape()) +
+              " exceeds the device's texel buffer size");
   m.corner_rows = Tensor::empty(ctx, {8, m.n_points}, DType::i32, "pv_corner_rows");
   m.corner_weights = Tensor::empty(ctx, {8, m.n_points}, DType::f32, "pv_corner_weights");
   m.cell_rows = Tensor::empty(ctx, {m.n_points}, DType::i32, "pv_cell_rows");
@@ -121,12 +136,13 @@ PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const
       uint32_t n_points;
       int32_t point_stride, coarse_stride, pnx, pny, pnz, cnx, cny, cnz;
     } pp{uint32_t(m.n_points), points.stride, coarse.stride, pd[0], pd[1], pd[2], cd[0], cd[1], cd[2]};
-    rec.dispatch(pipeline(ctx, "point_voxel/point_corners"),
-                 {points.coords.arg(kIvec4), coarse.coords.arg(kIvec4), m.point_grid.arg(), coarse_grid.arg(),
-                  m.corner_rows.arg(), m.corner_weights.arg(), m.cell_rows.arg()},
-                 pp, grid_1d(uint64_t(m.n_points)),
-                 {"point_voxel_corners", std::to_string(m.n_points) + "->" + std::to_string(m.n_voxels),
-                  40.0 * double(m.n_points), (16.0 + 9 * 24.0 + 8 * 8.0 + 4.0) * double(m.n_points)});
+    rec.dispatch(
+        pipeline(ctx, "point_voxel/point_corners"),
+        {points.coords.arg(kIvec4), coarse.coords.arg(kIvec4), m.point_grid.arg(kInt), coarse_grid.arg(kInt),
+         m.corner_rows.arg(kInt), m.corner_weights.arg(kFloat), m.cell_rows.arg(kInt)},
+        pp, grid_1d(uint64_t(m.n_points)),
+        {"point_voxel_corners", std::to_string(m.n_points) + "->" + std::to_string(m.n_voxels),
+         40.0 * double(m.n_points), (16.0 + 9 * 24.0 + 8 * 8.0 + 4.0) * double(m.n_points)});
   }
   // The transposed lists: counts (integer atomics from the points), a fixed-order scan, then each voxel
   // writes its own list in order (voxel_entries.glsl).
@@ -148,17 +164,19 @@ PointVoxelMap point_voxel_map(vk::Recorder& rec, const FragmentGrid& grid, const
   fill_bits(rec, entry_counts, 0);
   fill_bits(rec, m.cell_counts, 0);
   const struct { uint32_t n_points; } ep{uint32_t(m.n_points)};
-  rec.dispatch(pipeline(ctx, "point_voxel/entry_counts"),
-               {m.corner_rows.arg(), m.corner_weights.arg(), entry_counts.arg(), m.cell_counts.arg()}, ep,
-               grid_1d(uint64_t(m.n_points)),
-               {"point_voxel_entry_counts", shape, 8.0 * double(m.n_points), 80.0 * double(m.n_points)});
+  rec.dispatch(
+      pipeline(ctx, "point_voxel/entry_counts"),
+      {m.corner_rows.arg(kInt), m.corner_weights.arg(kFloat), entry_counts.arg(), m.cell_counts.arg()}, ep,
+      grid_1d(uint64_t(m.n_points)),
+      {"point_voxel_entry_counts", shape, 8.0 * double(m.n_points), 80.0 * double(m.n_points)});
   const struct { uint32_t cells; } sp{uint32_t(m.n_voxels)};
   rec.dispatch(ctx.pipelines().get("volume/exclusive_scan"), {entry_counts.arg(), m.voxel_offsets.arg()}, sp,
                {1, 1, 1},
                {"point_voxel_scan", std::to_string(m.n_voxels), double(m.n_voxels), 8.0 * m.n_voxels});
   rec.dispatch(pipeline(ctx, "point_voxel/voxel_write"),
-               {coarse.coords.arg(kIvec4), m.point_grid.arg(), m.corner_rows.arg(), m.corner_weights.arg(),
-                m.voxel_offsets.arg(), m.voxel_points.arg(), m.voxel_weights.arg()},
+               {coarse.coords.arg(kIvec4), m.point_grid.arg(kInt), m.corner_rows.arg(kInt),
+                m.corner_weights.arg(kFloat), m.voxel_offsets.arg(VK_FORMAT_R32_UINT),
+                m.voxel_points.arg(kInt), m.voxel_weights.arg(kFloat)},
                vp, grid_1d(uint64_t(m.n_voxels)),
                {"point_voxel_write", shape, 10.0 * probes, 12.0 * probes + 64.0 * double(m.n_points)});
   return m;
@@ -175,16 +193,14 @@ Tensor devoxelize(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& vox
     fill(rec, out, 0.0f);
     return out;
   }
-  const uint32_t groups = div_up(c, 4);
-  const uint64_t work = uint64_t(map.n_points) * groups;
-  require(work < (uint64_t(1) << 32), op, "too many points x channels");
-  const struct { uint32_t n_points, channels, groups; } push{uint32_t(map.n_points), c, groups};
+  require_channel_loop(ctx, c, op);
+  const struct { uint32_t n_points, channels; } push{uint32_t(map.n_points), c};
   const double pc = double(map.n_points) * c;
-  const bool vec4 = vec4_features(voxel_features);
+  const bool vec4 = vec4_features(voxel_features) && vec4_features(out);
   rec.dispatch(feature_pipeline(ctx, "point_voxel/devoxelize", vec4),
                {map.corner_rows.arg(VK_FORMAT_R32_SINT), map.corner_weights.arg(VK_FORMAT_R32_SFLOAT),
-                feature_arg(ctx, voxel_features, vec4, op), feature_arg(ctx, out, false, op)},
-               push, grid_1d(work),
+                feature_arg(ctx, voxel_features, vec4, op), feature_arg(ctx, out, vec4, op)},
+               push, grid_1d(uint64_t(map.n_points)),
                {op, shape_text(map, c), 16.0 * pc, 4.0 * (8 * pc + pc + 16.0 * double(map.n_points))});
   return out;
 }
@@ -209,11 +225,11 @@ void devoxelize_backward(vk::Recorder& rec, const PointVoxelMap& map, const Tens
   } push{uint32_t(map.n_voxels), c, groups, grad_voxels.accumulate ? 1u : 0u};
   // Each point reaches at most 8 voxels: 2 · 8 · C flops and 8 (C + 2) reads per point at most.
   const double pc = double(map.n_points) * c;
-  const bool vec4 = vec4_features(grad_points);
+  const bool vec4 = vec4_features(grad_points) && vec4_features(grad_voxels.tensor);
   rec.dispatch(feature_pipeline(ctx, "point_voxel/devoxelize_backward", vec4),
                {map.voxel_offsets.arg(VK_FORMAT_R32_UINT), map.voxel_points.arg(VK_FORMAT_R32_SINT),
                 map.voxel_weights.arg(VK_FORMAT_R32_SFLOAT), feature_arg(ctx, grad_points, vec4, op),
-                feature_arg(ctx, grad_voxels.tensor, false, op)},
+                feature_arg(ctx, grad_voxels.tensor, vec4, op)},
                push, grid_1d(work),
                {op, shape_text(map, c), 16.0 * pc,
                 4.0 * (8 * pc + 16.0 * double(map.n_points) +
@@ -244,11 +260,11 @@ Tensor voxelize_mean(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& 
   require(work < (uint64_t(1) << 32), op, "too many voxels x channels");
   const struct { uint32_t n_voxels, channels, groups; } push{uint32_t(map.n_voxels), c, groups};
   const double pc = double(map.n_points) * c;
-  const bool vec4 = vec4_features(point_features);
+  const bool vec4 = vec4_features(point_features) && vec4_features(out);
   rec.dispatch(feature_pipeline(ctx, "point_voxel/voxelize_mean", vec4),
                {map.voxel_offsets.arg(VK_FORMAT_R32_UINT), map.voxel_points.arg(VK_FORMAT_R32_SINT),
                 map.cell_counts.arg(VK_FORMAT_R32_SINT), feature_arg(ctx, point_features, vec4, op),
-                feature_arg(ctx, out, false, op)},
+                feature_arg(ctx, out, vec4, op)},
                push, grid_1d(work),
                {op, shape_text(map, c), pc + double(map.n_voxels) * c,
                 4.0 * (pc + double(map.n_points) + double(map.n_voxels) * (c + 3))});
@@ -267,20 +283,18 @@ void voxelize_mean_backward(vk::Recorder& rec, const PointVoxelMap& map, const T
     return;
   }
   vk::Context& ctx = grad_voxels.context();
-  const uint32_t groups = div_up(c, 4);
-  const uint64_t work = uint64_t(map.n_points) * groups;
-  require(work < (uint64_t(1) << 32), op, "too many points x channels");
+  require_channel_loop(ctx, c, op);
   const struct {
-    uint32_t n_points, channels, groups, accumulate;
-  } push{uint32_t(map.n_points), c, groups, grad_points.accumulate ? 1u : 0u};
+    uint32_t n_points, channels, accumulate;
+  } push{uint32_t(map.n_points), c, grad_points.accumulate ? 1u : 0u};
   const double pc = double(map.n_points) * c;
-  const bool vec4 = vec4_features(grad_voxels);
-  rec.dispatch(
-      feature_pipeline(ctx, "point_voxel/voxelize_mean_backward", vec4),
-      {map.cell_rows.arg(VK_FORMAT_R32_SINT), map.cell_counts.arg(VK_FORMAT_R32_SINT),
-       feature_arg(ctx, grad_voxels, vec4, op), feature_arg(ctx, grad_points.tensor, false, op)},
-      push, grid_1d(work),
-      {op, shape_text(map, c), pc, 4.0 * (pc * (grad_points.accumulate ? 3 : 2) + 8.0 * double(work))});
+  const bool vec4 = vec4_features(grad_voxels) && vec4_features(grad_points.tensor);
+  rec.dispatch(feature_pipeline(ctx, "point_voxel/voxelize_mean_backward", vec4),
+               {map.cell_rows.arg(VK_FORMAT_R32_SINT), map.cell_counts.arg(VK_FORMAT_R32_SINT),
+                feature_arg(ctx, grad_voxels, vec4, op), feature_arg(ctx, grad_points.tensor, vec4, op)},
+               push, grid_1d(uint64_t(map.n_points)),
+               {op, shape_text(map, c), pc,
+                4.0 * (pc * (grad_points.accumulate ? 3 : 2) + 8.0 * double(map.n_points))});
 }
 
 Tensor voxelize_mean_backward(vk::Recorder& rec, const PointVoxelMap& map, const Tensor& grad_voxels) {

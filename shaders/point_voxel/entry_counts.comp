@@ -5,8 +5,8 @@
 // beforehand): the counts are the same in any order, so they are deterministic.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
-layout(std430, binding = 0) readonly buffer CornerRows { int corner_rows[]; };     // (8, n_points)
-layout(std430, binding = 1) readonly buffer CornerWeights { float corner_w[]; };  // (8, n_points)
+layout(binding = 0) uniform isamplerBuffer corner_rows;  // r32i, (8, n_points)
+layout(binding = 1) uniform samplerBuffer corner_w;      // r32f, (8, n_points)
 layout(std430, binding = 2) buffer EntryCounts { uint entry_counts[]; };
 layout(std430, binding = 3) buffer CellCounts { int cell_counts[]; };
 layout(push_constant) uniform Push {
@@ -15,13 +15,14 @@ layout(push_constant) uniform Push {
 void main() {
   const uint i = global_index();
   if (i >= p.n_points) return;
-  const int cell = corner_rows[i];
+  const int cell = texelFetch(corner_rows, int(i)).r;
   if (cell >= 0) {
     atomicAdd(entry_counts[cell], 1u);
     atomicAdd(cell_counts[cell], 1);
   }
   for (uint k = 1u; k < 8u; ++k) {
-    const int row = corner_rows[k * p.n_points + i];
-    if (row >= 0 && corner_w[k * p.n_points + i] != 0.0) atomicAdd(entry_counts[row], 1u);
+    const int e = int(k * p.n_points + i);
+    if (texelFetch(corner_rows, e).r >= 0 && texelFetch(corner_w, e).r != 0.0)
+      atomicAdd(entry_counts[texelFetch(corner_rows, e).r], 1u);
   }
 }

@@ -18,12 +18,31 @@ vec4 load4(samplerBuffer t, uint row, uint c) {
     if ((c) + 2 < channels) imageStore(img, base_ + 2, vec4(v.z));            \
     if ((c) + 3 < channels) imageStore(img, base_ + 3, vec4(v.w));            \
   }
-// Adds v to (acc) or writes it over the channels [c, c + 4) that exist of an r32f storage texel buffer.
-#define IMAGE_STORE4(img, row, c, v, acc)                                                                 \
-  {                                                                                                       \
-    const int base_ = int((row) * channels + (c));                                                        \
-    imageStore(img, base_, vec4((acc ? imageLoad(img, base_).x : 0.0) + v.x));                            \
-    if ((c) + 1 < channels) imageStore(img, base_ + 1, vec4((acc ? imageLoad(img, base_ + 1).x : 0.0) + v.y)); \
-    if ((c) + 2 < channels) imageStore(img, base_ + 2, vec4((acc ? imageLoad(img, base_ + 2).x : 0.0) + v.z)); \
-    if ((c) + 3 < channels) imageStore(img, base_ + 3, vec4((acc ? imageLoad(img, base_ + 3).x : 0.0) + v.w)); \
+// Adds v to (acc) or writes it over the channels [c, c + 4) that exist of an r32f storage texel buffer; a
+// real branch (acc is uniform), so the plain write never loads.
+#define IMAGE_STORE4(img, row, c, v, acc)                                                          \
+  {                                                                                                \
+    if (acc) {                                                                                     \
+      const int base_ = int((row) * channels + (c));                                               \
+      imageStore(img, base_, vec4(imageLoad(img, base_).x + v.x));                                 \
+      if ((c) + 1 < channels) imageStore(img, base_ + 1, vec4(imageLoad(img, base_ + 1).x + v.y)); \
+      if ((c) + 2 < channels) imageStore(img, base_ + 2, vec4(imageLoad(img, base_ + 2).x + v.z)); \
+      if ((c) + 3 < channels) imageStore(img, base_ + 3, vec4(imageLoad(img, base_ + 3).x + v.w)); \
+    } else {                                                                                       \
+      IMAGE_WRITE4(img, row, c, v);                                                                \
+    }                                                                                              \
   }
+// The output store: rgba32f texels (VEC4_OUT, C % 4 == 0, one store per 4 channels) or r32f scalars; the
+// including .comp defines OUT_FORMAT to match before the body.
+#ifdef VEC4_OUT
+#define STORE_OUT(img, row, c, v, acc)                        \
+  {                                                           \
+    const int t_ = int(((row) * channels + (c)) >> 2);        \
+    if (acc)                                                  \
+      imageStore(img, t_, imageLoad(img, t_) + v);            \
+    else                                                      \
+      imageStore(img, t_, v);                                 \
+  }
+#else
+#define STORE_OUT(img, row, c, v, acc) IMAGE_STORE4(img, row, c, v, acc)
+#endif

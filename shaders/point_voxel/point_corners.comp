@@ -9,11 +9,11 @@
 layout(local_size_x_id = 0) in;
 layout(binding = 0) uniform isamplerBuffer point_coords;   // rgba32i, (n_points, 4)
 layout(binding = 1) uniform isamplerBuffer coarse_coords;  // rgba32i, (n_voxels, 4)
-layout(std430, binding = 2) readonly buffer PointGrid { int point_grid[]; };
-layout(std430, binding = 3) readonly buffer CoarseGrid { int coarse_grid[]; };
-layout(std430, binding = 4) writeonly buffer CornerRows { int corner_rows[]; };     // (8, n_points)
-layout(std430, binding = 5) writeonly buffer CornerWeights { float corner_w[]; };  // (8, n_points)
-layout(std430, binding = 6) writeonly buffer CellRows { int cell_rows[]; };        // (n_points)
+layout(binding = 2) uniform isamplerBuffer point_grid;   // r32i, (nz, ny, nx) at the point stride
+layout(binding = 3) uniform isamplerBuffer coarse_grid;  // r32i, at the coarse stride
+layout(binding = 4, r32i) uniform writeonly iimageBuffer corner_rows;  // (8, n_points)
+layout(binding = 5, r32f) uniform writeonly imageBuffer corner_w;      // (8, n_points)
+layout(binding = 6, r32i) uniform writeonly iimageBuffer cell_rows;    // (n_points)
 layout(push_constant) uniform Push {
   uint n_points;
   int point_stride, coarse_stride;
@@ -24,7 +24,7 @@ layout(push_constant) uniform Push {
 int find_coarse(ivec4 q) {
   const ivec3 g = q.xyz / p.coarse_stride;  // q >= 0
   if (any(greaterThanEqual(g, ivec3(p.cnx, p.cny, p.cnz)))) return -1;
-  const int r = coarse_grid[(g.z * p.cny + g.y) * p.cnx + g.x];
+  const int r = texelFetch(coarse_grid, (g.z * p.cny + g.y) * p.cnx + g.x).r;
   return r >= 0 && texelFetch(coarse_coords, r) == q ? r : -1;
 }
 void main() {
@@ -34,10 +34,10 @@ void main() {
   const ivec4 c = texelFetch(point_coords, int(i));
   if (find_point(c, p.point_stride, ivec3(p.pnx, p.pny, p.pnz)) != int(i)) {
     for (uint k = 0; k < 8; ++k) {
-      corner_rows[k * n + i] = -1;
-      corner_w[k * n + i] = 0.0;
+      imageStore(corner_rows, int(k * n + i), ivec4(-1));
+      imageStore(corner_w, int(k * n + i), vec4(0.0));
     }
-    cell_rows[i] = -1;
+    imageStore(cell_rows, int(i), ivec4(-1));
     return;
   }
   const int S = p.coarse_stride;
@@ -55,8 +55,8 @@ void main() {
   }
   const float inv = 1.0 / (sum + 1e-8);
   for (int k = 0; k < 8; ++k) {
-    corner_rows[uint(k) * n + i] = rows[k];
-    corner_w[uint(k) * n + i] = w[k] * inv;
+    imageStore(corner_rows, int(uint(k) * n + i), ivec4(rows[k]));
+    imageStore(corner_w, int(uint(k) * n + i), vec4(w[k] * inv));
   }
-  cell_rows[i] = rows[0];
+  imageStore(cell_rows, int(i), ivec4(rows[0]));
 }

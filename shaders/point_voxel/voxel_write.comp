@@ -4,12 +4,12 @@
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(binding = 0) uniform isamplerBuffer coarse_coords;  // rgba32i, (n_voxels, 4)
-layout(std430, binding = 1) readonly buffer PointGrid { int point_grid[]; };
-layout(std430, binding = 2) readonly buffer CornerRows { int corner_rows[]; };
-layout(std430, binding = 3) readonly buffer CornerWeights { float corner_w[]; };
-layout(std430, binding = 4) readonly buffer Offsets { uint offsets[]; };  // (n_voxels + 1)
-layout(std430, binding = 5) writeonly buffer EntryPoints { int entry_points[]; };
-layout(std430, binding = 6) writeonly buffer EntryWeights { float entry_w[]; };
+layout(binding = 1) uniform isamplerBuffer point_grid;   // r32i, (nz, ny, nx)
+layout(binding = 2) uniform isamplerBuffer corner_rows;  // r32i, (8, n_points)
+layout(binding = 3) uniform samplerBuffer corner_w;      // r32f, (8, n_points)
+layout(binding = 4) uniform usamplerBuffer offsets;      // r32ui, (n_voxels + 1)
+layout(binding = 5, r32i) uniform writeonly iimageBuffer entry_points;
+layout(binding = 6, r32f) uniform writeonly imageBuffer entry_w;
 layout(push_constant) uniform Push {
   uint n_voxels, n_points;
   int point_stride, ratio;
@@ -20,10 +20,10 @@ void main() {
   const uint j = global_index();
   if (j >= p.n_voxels) return;
   const ivec3 cj = texelFetch(coarse_coords, int(j)).xyz;
-  uint at = offsets[j];
+  int at = int(texelFetch(offsets, int(j)).r);
   FOR_VOXEL_ENTRIES(j, cj) {
-    entry_points[at] = q;
-    entry_w[at] = w;
+    imageStore(entry_points, at, ivec4(q));
+    imageStore(entry_w, at, vec4(w));
     ++at;
   }
   END_FOR_VOXEL_ENTRIES
