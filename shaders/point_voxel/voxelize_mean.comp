@@ -1,0 +1,5 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Scalar r32f stores (any C); voxelize_mean_vec4 stores rgba32f texels (C % 4 == 0).
+#define OUT_FORMAT r32f
+#include "voxelize_mean_body.glsl"
