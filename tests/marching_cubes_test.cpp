@@ -1,11 +1,13 @@
 // Marching cubes (host/gt): on analytic signed distances (a sphere and a torus: closed, consistently
 // oriented 2-manifolds with the right Euler characteristic, vertices on the surface), and on a TSDF fused
 // on the GPU (engine/ops/tsdf) from depth maps of a box room ray cast in the test: the mesh lies within
-// 1 cm of the true surface and covers it.
+// 1 cm of the true surface everywhere (edges included) and covers it, and its vertex colours are the
+// faces' paint.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -14,6 +16,7 @@
 #include "engine/tensor.h"
 #include "engine/vk/recorder.h"
 #include "host/eval/point_sampling.h"
+#include "host/gt/depth_fusion.h"
 #include "host/gt/marching_cubes.h"
 #include "tests/support/box_room.h"
 #include "tests/support/room_scan.h"
@@ -167,71 +170,85 @@ TEST(MarchingCubes, ExactBoxRoomDistanceIsMeshedWithin2mm) {
   RecordProperty("max_error_m", std::to_string(worst));
 }
 
-class MarchingCubesGpu : public test::VkTest {};
+class MarchingCubesGpu : public test::VkTest {
+ protected:
+  // The box room fused on the GPU from its ray-cast depth (and, with colour, its painted faces) on the
+  // defaults of `uniplane gt` (2 cm voxels, 8 cm truncation), with `options`' behind-surface rules.
+  ops::TsdfHostVolume fuse_box_room(const test::BoxRoom& room, ops::TsdfOptions options) {
+    ops::TsdfGrid grid;
+    const double margin = 0.1;  // the walls' back sides must be inside the volume for a zero crossing
+    grid.origin = {-margin, -margin, -margin};
+    grid.voxel_size = kVoxel;
+    for (int k = 0; k < 3; ++k)
+      grid.dims[size_t(k)] = int64_t(std::ceil((room.size[k] + 2 * margin) / kVoxel)) + 1;
+    ops::TsdfVolume volume(ctx(), grid, options);
+    vk::Recorder rec(ctx());
+    volume.reset(rec);
+    const int width = 321, height = 241;
+    Eigen::Matrix3d K;
+    K << 220, 0, 160.3, 0, 220, 120.1, 0, 0, 1;
+    std::vector<Tensor> images;  // alive until the recorder has run
+    for (const auto& c2w : test::box_room_views(room)) {
+      images.push_back(
+          Tensor::from(ctx(), {height, width}, test::render_depth(room, K, c2w, width, height), "depth"));
+      Tensor color;
+      if (options.color) {
+        const auto face = test::render_face_ids(room, K, c2w, width, height);
+        std::vector<uint32_t> packed(face.size(), 0u);
+        for (size_t i = 0; i < face.size(); ++i)
+          if (face[i] >= 0) {
+            const auto c = test::box_room_face_color(face[i]);
+            packed[i] = uint32_t(c[0]) | uint32_t(c[1]) << 8 | uint32_t(c[2]) << 16;
+          }
+        color = Tensor::from(ctx(), {height, width}, packed, "color");
+        images.push_back(color);
+      }
+      volume.integrate(rec, images[images.size() - (options.color ? 2 : 1)], test::tsdf_view(K, c2w), color);
+    }
+    rec.submit_and_wait();
+    return volume.download();
+  }
+  static constexpr double kVoxel = 0.02, kTrunc = 0.08;
+};
+
+// Sorted distances of the mesh vertices to the true surface.
+std::vector<double> vertex_errors(const test::BoxRoom& room, const host::PlyMesh& mesh) {
+  std::vector<double> e;
+  for (const auto& p : mesh.vertices) e.push_back(test::distance_to_surface(room, p));
+  std::sort(e.begin(), e.end());
+  return e;
+}
 
 TEST_F(MarchingCubesGpu, FusedBoxRoomMeshIsWithin1cmOfTheTruth) {
   const test::BoxRoom room = test::small_box_room();
-  const double voxel = 0.02, trunc = 0.08;
-  ops::TsdfGrid grid;
-  const double margin = 0.1;  // the walls' back sides must be inside the volume for a zero crossing
-  grid.origin = {-margin, -margin, -margin};
-  grid.voxel_size = voxel;
-  for (int k = 0; k < 3; ++k)
-    grid.dims[size_t(k)] = int64_t(std::ceil((room.size[k] + 2 * margin) / voxel)) + 1;
-  ops::TsdfOptions options;
-  options.truncation = trunc;
-  ops::TsdfVolume volume(ctx(), grid, options);
-  vk::Recorder rec(ctx());
-  volume.reset(rec);
-  const int width = 321, height = 241;
-  Eigen::Matrix3d K;
-  K << 220, 0, 160.3, 0, 220, 120.1, 0, 0, 1;
-  const auto views = test::box_room_views(room);
-  std::vector<Tensor> depths;  // alive until the recorder has run
-  for (const auto& c2w : views) {
-    depths.push_back(
-        Tensor::from(ctx(), {height, width}, test::render_depth(room, K, c2w, width, height), "depth"));
-    volume.integrate(rec, depths.back(), test::tsdf_view(K, c2w));
-  }
-  rec.submit_and_wait();
-  const host::PlyMesh mesh = host::marching_cubes(volume.download());
+  host::DepthFusionOptions gt;  // the defaults of `uniplane gt`
+  ASSERT_EQ(gt.voxel_size, kVoxel);
+  ASSERT_EQ(gt.truncation, kTrunc);
+  gt.color = false;
+  const host::PlyMesh mesh = host::marching_cubes(fuse_box_room(room, host::tsdf_options(gt)));
   ASSERT_GT(mesh.faces.size(), 1000u);
 
-  // Accuracy. Projective TSDF fusion rounds convex edges: a voxel just past a box edge is "behind the
-  // box" (negative, within the band) in the views that look across the edge and free in the others, so
-  // the average moves the zero crossing outwards by up to about half the truncation there. Away from the
-  // box's edges (> 3 voxels) every vertex is within 1 cm of the true surface; near them, within trunc/2.
-  auto edge_distance = [&](const Vector3d& p) {
-    double d = 1e9;
-    for (const auto& b : room.solids)
-      for (int axis = 0; axis < 3; ++axis)
-        for (int c = 0; c < 4; ++c) {  // the 4 edges along `axis`
-          Vector3d q;
-          q[axis] = std::clamp(p[axis], b.lo[axis], b.hi[axis]);
-          q[(axis + 1) % 3] = c & 1 ? b.hi[(axis + 1) % 3] : b.lo[(axis + 1) % 3];
-          q[(axis + 2) % 3] = c & 2 ? b.hi[(axis + 2) % 3] : b.lo[(axis + 2) % 3];
-          d = std::min(d, (p - q).norm());
-        }
-    return d;
-  };
-  double worst_far = 0, worst_near = 0, sum = 0;
-  size_t near_edges = 0;
-  for (const auto& p : mesh.vertices) {
-    const double d = test::distance_to_surface(room, p);
-    sum += d;
-    if (edge_distance(p) > trunc) {
-      worst_far = std::max(worst_far, d);
-    } else {
-      worst_near = std::max(worst_near, d);
-      ++near_edges;
-    }
-  }
-  EXPECT_LT(worst_far, 0.01);
-  EXPECT_LT(worst_near, 0.5 * trunc);
-  EXPECT_LT(sum / double(mesh.vertices.size()), 0.002);
-  EXPECT_LT(near_edges, mesh.vertices.size() / 10);  // the exemption covers a small part of the mesh
-  RecordProperty("max_error_m", std::to_string(worst_far));
-  RecordProperty("max_error_near_edges_m", std::to_string(worst_near));
+  // Accuracy over every vertex, the box's convex edges and corners included: measured 5.9 mm worst,
+  // 1.6 mm 99th percentile, 0.2 mm mean.
+  const std::vector<double> e = vertex_errors(room, mesh);
+  const double p99 = e[e.size() * 99 / 100];
+  double sum = 0;
+  for (double x : e) sum += x;
+  EXPECT_LT(e.back(), 0.01);
+  EXPECT_LT(p99, 0.003);
+  EXPECT_LT(sum / double(e.size()), 0.001);
+  RecordProperty("max_error_m", std::to_string(e.back()));
+  RecordProperty("p99_error_m", std::to_string(p99));
+
+  // Why the behind-surface rules: with KinectFusion's symmetric truncation a voxel just past a convex
+  // edge is "behind the box" (negative, within the band) in the views that look across the edge and
+  // free in the others, and the average pushes the surface out by centimetres there (measured 34 mm).
+  ops::TsdfOptions symmetric;
+  symmetric.truncation = kTrunc;
+  const std::vector<double> e_sym = vertex_errors(room, host::marching_cubes(fuse_box_room(room, symmetric)));
+  EXPECT_GT(e_sym.back(), 0.02);
+  RecordProperty("max_error_symmetric_m", std::to_string(e_sym.back()));
+
   // Completeness: points on the true planes have mesh within 1 cm (the few unseen corners and the
   // floor behind the box aside).
   std::vector<Vector3d> truth;
@@ -276,7 +293,64 @@ TEST_F(MarchingCubesGpu, FusedBoxRoomMeshIsWithin1cmOfTheTruth) {
         }
     covered += hit;
   }
-  EXPECT_GT(double(covered) / double(truth.size()), 0.95) << covered << " of " << truth.size();
+  EXPECT_GT(double(covered) / double(truth.size()), 0.97) << covered << " of " << truth.size();
+  RecordProperty("coverage", std::to_string(double(covered) / double(truth.size())));
+}
+
+// Colour fused with the same weights as the tsdf: every face of the box room is painted its own colour
+// (test::box_room_face_color); the mesh vertices of a face, away from the other faces, come back with
+// its paint (±2 levels), and the mean colour per face (off its edges) is within 4 levels of it.
+TEST_F(MarchingCubesGpu, FusedBoxRoomColoursAreTheFacesPaint) {
+  const test::BoxRoom room = test::small_box_room();
+  const host::DepthFusionOptions gt;  // fuses colour by default
+  ASSERT_TRUE(gt.color);
+  const host::PlyMesh mesh = host::marching_cubes(fuse_box_room(room, host::tsdf_options(gt)));
+  ASSERT_EQ(mesh.colors.size(), mesh.vertices.size());
+  const auto rects = test::scene_rects(room);
+  auto rect_distance = [&](const test::SceneRect& r, const Vector3d& p) {
+    return (p - p.cwiseMax(r.lo).cwiseMin(r.hi)).norm();
+  };
+  size_t interior = 0, interior_exact = 0;
+  int interior_worst = 0;
+  std::vector<Eigen::Vector3d> sum(rects.size(), Eigen::Vector3d::Zero());
+  std::vector<size_t> count(rects.size(), 0);
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Vector3d& p = mesh.vertices[v];
+    std::vector<std::pair<double, size_t>> d;
+    for (size_t r = 0; r < rects.size(); ++r) d.emplace_back(rect_distance(rects[r], p), r);
+    std::sort(d.begin(), d.end());
+    const size_t r = d[0].second;
+    const auto want = test::box_room_face_color(int(r));
+    int err = 0;
+    for (int c = 0; c < 3; ++c)
+      err = std::max(err, std::abs(int(mesh.colors[v][size_t(c)]) - int(want[size_t(c)])));
+    if (d[1].first > 2 * kVoxel) {  // the face's mean: its vertices off its edges
+      for (int c = 0; c < 3; ++c) sum[r][c] += mesh.colors[v][size_t(c)];
+      ++count[r];
+    }
+    // Away from the other faces (farther than the truncation), nothing else is ever in a voxel's view.
+    if (d[1].first > kTrunc + kVoxel) {
+      ++interior;
+      interior_exact += err <= 2;  // linear interpolation between two voxels' rounded averages
+      interior_worst = std::max(interior_worst, err);
+    }
+  }
+  ASSERT_GT(interior, mesh.vertices.size() / 2);
+  EXPECT_EQ(interior_exact, interior) << "worst channel error " << interior_worst;
+  double worst_mean = 0;
+  for (size_t r = 0; r < rects.size(); ++r) {
+    ASSERT_GT(count[r], 100u) << "face " << r;
+    const auto want = test::box_room_face_color(int(r));
+    for (int c = 0; c < 3; ++c) {
+      const double m = sum[r][c] / double(count[r]);
+      worst_mean = std::max(worst_mean, std::abs(m - want[size_t(c)]));
+    }
+  }
+  // Within a few centimetres of an edge a voxel also sees the neighbouring face's paint (those vertices
+  // are left out of the mean); measured 2 levels worst.
+  EXPECT_LT(worst_mean, 4.0);
+  RecordProperty("interior_vertices", std::to_string(interior));
+  RecordProperty("worst_face_mean_error", std::to_string(worst_mean));
 }
 
 }  // namespace

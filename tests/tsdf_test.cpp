@@ -92,19 +92,35 @@ struct Config {
   double voxel, trunc;
   bool color;
   unsigned seed;
+  double behind = 0;  // TsdfOptions::behind_truncation
+  bool dropoff = false;
 };
+
+// Largest per-channel difference of two packed colours.
+int color_diff(uint32_t a, uint32_t b) {
+  int worst = 0;
+  for (int s = 0; s < 24; s += 8)
+    worst = std::max(worst, std::abs(int((a >> s) & 255u) - int((b >> s) & 255u)));
+  return worst;
+}
 
 TEST_F(Tsdf, MatchesReferenceOnRandomVolumes) {
   size_t total_compared = 0, total_updated = 0;
   for (const Config& c :
        {Config{{13, 11, 9}, 37, 29, 0.05, 0.12, false, 1}, Config{{7, 19, 15}, 41, 23, 0.03, 0.05, true, 2},
-        Config{{21, 5, 17}, 19, 31, 0.08, 0.3, true, 3}}) {
+        Config{{21, 5, 17}, 19, 31, 0.08, 0.3, true, 3},
+        // Behind-surface rules: a shorter cut, with and without the weight dropoff, with colour.
+        Config{{15, 9, 11}, 33, 27, 0.04, 0.16, true, 4, 0.07, true},
+        Config{{9, 13, 7}, 29, 35, 0.05, 0.2, false, 5, 0.09, false},
+        Config{{11, 7, 13}, 23, 21, 0.06, 0.24, false, 6, 0, true}}) {
     SCOPED_TRACE("seed " + std::to_string(c.seed));
     std::mt19937 rng(c.seed);
     ops::TsdfGrid g{{-0.31, 0.17, 1.05}, c.voxel, c.dims};
     ops::TsdfOptions opt;
     opt.truncation = c.trunc;
     opt.color = c.color;
+    opt.behind_truncation = c.behind;
+    opt.behind_dropoff = c.dropoff;
     ops::TsdfVolume vol(ctx(), g, opt);
     ref::TsdfReference ref(g, opt);
     vk::Recorder rec(ctx());
@@ -121,7 +137,7 @@ TEST_F(Tsdf, MatchesReferenceOnRandomVolumes) {
     rec.submit_and_wait();
     const ops::TsdfHostVolume got = vol.download();
     ASSERT_EQ(got.tsdf.size(), size_t(g.voxel_count()));
-    size_t compared = 0, ambiguous = 0, band = 0, updated = 0;
+    size_t compared = 0, ambiguous = 0, band = 0, updated = 0, fractional = 0, behind = 0;
     double max_err = 0;
     for (size_t v = 0; v < got.tsdf.size(); ++v) {
       if (ref.ambiguous[v]) {
@@ -129,11 +145,22 @@ TEST_F(Tsdf, MatchesReferenceOnRandomVolumes) {
         continue;
       }
       ++compared;
-      ASSERT_EQ(double(got.weight[v]), ref.weight[v]) << "voxel " << v;
-      max_err = std::max(max_err, std::abs(double(got.tsdf[v]) - ref.tsdf[v]));
-      if (c.color) {
-        ASSERT_EQ(got.color[v], ref.color[v]) << "voxel " << v;
+      if (c.dropoff) {
+        // Fractional weights: float sums of 1 + sdf / trunc, ~1e-6 each; colour averages of fractional
+        // weights may round the other way at a half (one step).
+        ASSERT_NEAR(double(got.weight[v]), ref.weight[v], 1e-4) << "voxel " << v;
+        if (c.color) {
+          ASSERT_LE(color_diff(got.color[v], ref.color[v]), 1) << "voxel " << v;
+        }
+        fractional += ref.weight[v] != std::floor(ref.weight[v]);
+      } else {
+        ASSERT_EQ(double(got.weight[v]), ref.weight[v]) << "voxel " << v;
+        if (c.color) {
+          ASSERT_EQ(got.color[v], ref.color[v]) << "voxel " << v;
+        }
       }
+      max_err = std::max(max_err, std::abs(double(got.tsdf[v]) - ref.tsdf[v]));
+      behind += ref.weight[v] > 0 && ref.tsdf[v] < 0;
       if (ref.weight[v] > 0) ++updated;
       if (ref.weight[v] > 0 && std::abs(ref.tsdf[v]) < 1) ++band;
     }
@@ -142,6 +169,10 @@ TEST_F(Tsdf, MatchesReferenceOnRandomVolumes) {
     EXPECT_LT(double(ambiguous), 0.01 * double(got.tsdf.size()));
     // The test must exercise the interesting cases: voxels updated, inside the band and skipped.
     EXPECT_GT(band, compared / 20);
+    EXPECT_GT(behind, compared / 100);  // the behind-surface side is exercised
+    if (c.dropoff) {
+      EXPECT_GT(fractional, compared / 100);
+    }
     total_compared += compared;
     total_updated += updated;
   }
@@ -227,6 +258,9 @@ TEST_F(Tsdf, RejectsBadArguments) {
   bad = fr.view;
   bad.camera_to_world[3] = NAN;
   EXPECT_THROW(vol.integrate(rec, depth, bad), Error);
+  ops::TsdfOptions behind_too_far;
+  behind_too_far.behind_truncation = behind_too_far.truncation * 1.5;
+  EXPECT_THROW(ops::TsdfVolume(ctx(), g, behind_too_far), Error);
   ops::TsdfOptions tiny;
   tiny.max_slab_voxels = 15;  // less than one 4x4 layer
   EXPECT_THROW(ops::TsdfVolume(ctx(), g, tiny), Error);

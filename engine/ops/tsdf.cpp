@@ -25,8 +25,10 @@ struct IntegratePush {
   uint32_t width, height;
   float trunc;
   float max_weight;
+  float behind;
+  uint32_t dropoff;
 };
-static_assert(sizeof(IntegratePush) == 112, "push constants must stay within 128 bytes");
+static_assert(sizeof(IntegratePush) == 120, "push constants must stay within 128 bytes");
 
 // World-to-camera [R | t] of a camera-to-world pose [Rc | c]: R = Rcᵀ, t = −Rcᵀ c.
 void world_to_camera(const std::array<double, 16>& c2w, double R[3][3], double t[3]) {
@@ -56,6 +58,9 @@ TsdfVolume::TsdfVolume(vk::Context& ctx, const TsdfGrid& grid, const TsdfOptions
   require(std::isfinite(grid.voxel_size) && grid.voxel_size > 0, kOp, "voxel size must be positive");
   require(std::isfinite(options.truncation) && options.truncation > 0, kOp, "truncation must be positive");
   require(options.max_weight >= 0, kOp, "max_weight must be >= 0");
+  require(std::isfinite(options.behind_truncation) && options.behind_truncation >= 0 &&
+              options.behind_truncation <= options.truncation,
+          kOp, "behind_truncation must be in [0, truncation] (0: the truncation)");
   const int64_t layer = grid.dims[0] * grid.dims[1];
   // Each slab array is bound whole as one texel buffer: its bytes must fit maxStorageBufferRange as well
   // (so it can also be bound as a storage buffer, e.g. by fill) and its texels maxTexelBufferElements.
@@ -131,6 +136,8 @@ void TsdfVolume::integrate(vk::Recorder& rec, const Tensor& depth, const TsdfVie
   push.height = checked_u32(H, kOp, "depth height");
   push.trunc = float(options_.truncation);
   push.max_weight = options_.max_weight;
+  push.behind = float(options_.behind_truncation > 0 ? options_.behind_truncation : options_.truncation);
+  push.dropoff = options_.behind_dropoff ? 1u : 0u;
 
   const char* shader = options_.color ? "tsdf/integrate_color" : "tsdf/integrate";
   const vk::Pipeline& pipe = ctx_.pipelines().get(shader, vk::SpecConstants().set(0, kLocal1D));

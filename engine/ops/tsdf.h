@@ -33,8 +33,13 @@ struct TsdfGrid {
 
 struct TsdfOptions {
   double truncation = 0.08;  // metres; tsdf = clamp(sdf / truncation, ≤ 1), voxels with sdf < −trunc skipped
-  bool color = false;        // also fuse a packed RGB colour per voxel
-  float max_weight = 0;      // cap on the running weight (KinectFusion W_max); 0: no cap
+  // Behind the surface: voxels with sdf < −behind_truncation are skipped (0: the truncation; at most the
+  // truncation), and with behind_dropoff an update at sdf < 0 weighs 1 + sdf / truncation instead of 1.
+  // Both keep grazing views of convex edges from rounding them off (see shaders/tsdf/integrate_body.glsl).
+  double behind_truncation = 0;
+  bool behind_dropoff = false;
+  bool color = false;    // also fuse a packed RGB colour per voxel
+  float max_weight = 0;  // cap on the running weight (KinectFusion W_max); 0: no cap
   // Voxels per slab (whole z-layers); 0: as many as the device's buffer limits allow. Tests set it
   // small to exercise the split.
   int64_t max_slab_voxels = 0;

@@ -13,6 +13,12 @@ void add_scene_mesh_options(CLI::App& cmd, SceneMeshArgs& a) {
   cmd.add_option("--trunc", a.fusion.truncation, "TSDF truncation distance (m)")->capture_default_str();
   cmd.add_option("--max-depth", a.fusion.max_depth, "Ignore depth beyond this (m)")->capture_default_str();
   cmd.add_option("--frame-step", a.fusion.frame_step, "Fuse every n-th frame")->capture_default_str();
+  cmd.add_option("--behind-voxels", a.fusion.behind_voxels,
+                 "TSDF: skip voxels more than this many voxels behind the surface (at most --trunc)")
+      ->capture_default_str();
+  cmd.add_flag("!--no-behind-dropoff", a.fusion.behind_dropoff,
+               "TSDF: full weight behind the surface (default: 1 + sdf / trunc)");
+  cmd.add_flag("!--no-color", a.fusion.color, "Do not fuse the colour images (mesh and planes uncoloured)");
 }
 
 host::SceneReadOptions scene_read_options(const SceneMeshArgs& a) {
@@ -21,6 +27,7 @@ host::SceneReadOptions scene_read_options(const SceneMeshArgs& a) {
     throw CLI::ValidationError("--trunc", "must be at least the voxel size");
   if (!(a.fusion.max_depth > 0)) throw CLI::ValidationError("--max-depth", "must be > 0");
   if (a.fusion.frame_step < 1) throw CLI::ValidationError("--frame-step", "must be >= 1");
+  if (!(a.fusion.behind_voxels > 0)) throw CLI::ValidationError("--behind-voxels", "must be > 0");
   host::SceneReadOptions r;
   if (!a.layout.empty()) {
     r.layout = host::parse_layout(a.layout);

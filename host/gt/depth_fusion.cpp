@@ -68,6 +68,36 @@ ops::TsdfGrid bounds_grid(const Scene& scene, const std::vector<int>& frames, co
 
 }  // namespace
 
+ops::TsdfOptions tsdf_options(const DepthFusionOptions& o) {
+  ops::TsdfOptions t;
+  t.truncation = o.truncation;
+  t.behind_truncation = std::min(o.truncation, o.behind_voxels * o.voxel_size);
+  t.behind_dropoff = o.behind_dropoff;
+  t.color = o.color;
+  return t;
+}
+
+std::vector<uint32_t> color_on_depth_pixels(const Scene& scene, size_t i) {
+  const cv::Mat rgb = scene.load_color(i);
+  const Frame& f = scene.frames[i];
+  const int W = scene.depth_width, H = scene.depth_height;
+  if (rgb.cols == W && rgb.rows == H && f.K == f.K_depth && rgb.isContinuous())
+    return ops::pack_rgb8(rgb.ptr<uint8_t>(), size_t(W) * size_t(H));
+  // Depth pixel -> colour pixel: K K_depth⁻¹ (u, v, 1), the same ray for a shared camera centre.
+  const Eigen::Matrix3d M = f.K * f.K_depth.inverse();
+  std::vector<uint32_t> out(size_t(W) * size_t(H), 0u);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const Eigen::Vector3d q = M * Eigen::Vector3d(u, v, 1);
+      const long x = std::lround(q.x() / q.z()), y = std::lround(q.y() / q.z());
+      if (x < 0 || y < 0 || x >= rgb.cols || y >= rgb.rows) continue;
+      const cv::Vec3b c = rgb.at<cv::Vec3b>(int(y), int(x));
+      out[size_t(v) * size_t(W) + size_t(u)] =
+          uint32_t(c[0]) | (uint32_t(c[1]) << 8) | (uint32_t(c[2]) << 16);
+    }
+  return out;
+}
+
 std::vector<int> fused_frames(const Scene& scene, const DepthFusionOptions& options) {
   std::vector<int> frames;
   for (size_t i = 0; i < scene.frames.size(); i += size_t(std::max(1, options.frame_step)))
@@ -77,27 +107,36 @@ std::vector<int> fused_frames(const Scene& scene, const DepthFusionOptions& opti
 
 ops::TsdfHostVolume fuse_depth(vk::Context& ctx, const Scene& scene, const DepthFusionOptions& o,
                                const FusionProgress& progress) {
-  if (!(o.voxel_size > 0) || !(o.truncation > 0) || !(o.max_depth > 0) || o.frame_step < 1)
-    throw Error("TSDF fusion: voxel size, truncation and maximum depth must be > 0, the frame step >= 1");
+  if (!(o.voxel_size > 0) || !(o.truncation > 0) || !(o.max_depth > 0) || o.frame_step < 1 ||
+      !(o.behind_voxels > 0))
+    throw Error(
+        "TSDF fusion: voxel size, truncation, maximum depth and behind_voxels must be > 0, the frame step >= "
+        "1");
   if (!scene.has_depth()) throw Error(scene.root + ": the scene has no depth images; plane GT needs RGB-D");
   const std::vector<int> frames = fused_frames(scene, o);
   if (frames.empty()) throw Error(scene.root + ": the scene has no frames");
   const ops::TsdfGrid grid = bounds_grid(scene, frames, o);
-  ops::TsdfOptions topt;
-  topt.truncation = o.truncation;
-  ops::TsdfVolume volume(ctx, grid, topt);
+  ops::TsdfVolume volume(ctx, grid, tsdf_options(o));
   vk::Recorder rec(ctx);
   volume.reset(rec);
-  std::vector<Tensor> batch;  // depth tensors alive until their submission completed
+  std::vector<Tensor> batch;  // depth (and colour) tensors alive until their submission completed
+  int pending = 0;            // frames recorded since the last submission
   for (size_t n = 0; n < frames.size(); ++n) {
     const int i = frames[n];
     cv::Mat depth = scene.load_depth(size_t(i), o.max_depth);
     if (!depth.isContinuous()) depth = depth.clone();
     const std::span<const float> data(depth.ptr<float>(), size_t(depth.total()));
-    batch.push_back(Tensor::from(ctx, {depth.rows, depth.cols}, data, "depth"));
-    volume.integrate(rec, batch.back(), view_of(scene.frames[size_t(i)]));
-    if (batch.size() >= size_t(std::max(1, o.frames_per_submit)) || n + 1 == frames.size()) {
+    Tensor depth_t = Tensor::from(ctx, {depth.rows, depth.cols}, data, "depth");
+    Tensor color_t;
+    if (o.color)
+      color_t = Tensor::from(ctx, {depth.rows, depth.cols}, color_on_depth_pixels(scene, size_t(i)), "color");
+    volume.integrate(rec, depth_t, view_of(scene.frames[size_t(i)]), color_t);
+    batch.push_back(std::move(depth_t));
+    if (color_t.defined()) batch.push_back(std::move(color_t));
+    ++pending;
+    if (pending >= std::max(1, o.frames_per_submit) || n + 1 == frames.size()) {
       rec.submit_and_wait();
+      pending = 0;
       batch.clear();
       if (progress) progress(n + 1, frames.size());
     }

@@ -1,7 +1,10 @@
 // Shared body of tsdf/integrate and tsdf/integrate_color (define TSDF_WITH_COLOR before including).
 // One invocation per voxel of one slab (whole z-layers of the volume, x fastest): project the voxel's
 // sample point into the depth map, take the nearest pixel's depth, and fold the truncated projective
-// signed distance into the running weighted average (KinectFusion; andyzeng/tsdf-fusion).
+// signed distance into the running weighted average (KinectFusion; andyzeng/tsdf-fusion). Behind the
+// surface (sdf < 0) the update is cut at −behind (≤ trunc), and with `dropoff` its weight falls as
+// 1 + sdf / trunc: a view that grazes a convex edge sees free space just past the edge as "behind" the
+// surface, and these rules keep such projective (non-Euclidean) distances from moving the surface.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(binding = 0) uniform samplerBuffer depth;  // r32f, H*W metres, <= 0: no depth
@@ -28,6 +31,8 @@ layout(push_constant) uniform Push {
   uint width, height;
   float trunc;       // metres
   float max_weight;  // 0: no cap
+  float behind;      // metres (≤ trunc): voxels with sdf < −behind are skipped
+  uint dropoff;      // 1: weight 1 + sdf / trunc for sdf < 0, else 1
 } p;
 
 void main() {
@@ -49,13 +54,15 @@ void main() {
   const float d = texelFetch(depth, int(pix)).r;
   if (!(d > 0.0)) return;
   const float sdf = d - c.z;
-  if (sdf < -p.trunc) return;
+  if (sdf < -p.behind) return;
   const float obs = min(1.0, sdf / p.trunc);
+  const float w_obs = p.dropoff != 0u ? 1.0 + min(obs, 0.0) : 1.0;
+  if (!(w_obs > 0.0)) return;
   const int vi = int(i);
   const float w_old = imageLoad(weight, vi).r;
   const float t_old = imageLoad(tsdf, vi).r;
-  const float w_sum = w_old + 1.0;
-  imageStore(tsdf, vi, vec4((t_old * w_old + obs) / w_sum));
+  const float w_sum = w_old + w_obs;
+  imageStore(tsdf, vi, vec4((t_old * w_old + obs * w_obs) / w_sum));
   imageStore(weight, vi, vec4(p.max_weight > 0.0 ? min(w_sum, p.max_weight) : w_sum));
 #ifdef TSDF_WITH_COLOR
   const uint c_obs = texelFetch(color, int(pix)).r;
@@ -64,7 +71,7 @@ void main() {
   for (uint s = 0u; s < 24u; s += 8u) {
     const float o = float((c_old >> s) & 255u);
     const float n = float((c_obs >> s) & 255u);
-    const uint m = uint(min(floor((o * w_old + n) / w_sum + 0.5), 255.0));
+    const uint m = uint(min(floor((o * w_old + n * w_obs) / w_sum + 0.5), 255.0));
     packed |= m << s;
   }
   imageStore(vcolor, vi, uvec4(packed));

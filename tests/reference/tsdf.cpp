@@ -29,6 +29,7 @@ void TsdfReference::integrate(const std::vector<float>& depth, int width, int he
   for (int r = 0; r < 3; ++r) t[r] = -(R[r][0] * P[3] + R[r][1] * P[7] + R[r][2] * P[11]);
   const double fx = view.K[0], fy = view.K[4], cx = view.K[2], cy = view.K[5];
   const double trunc = options.truncation;
+  const double behind = options.behind_truncation > 0 ? options.behind_truncation : trunc;
   const auto& d = grid.dims;
   for (int64_t k = 0; k < d[2]; ++k)
     for (int64_t j = 0; j < d[1]; ++j)
@@ -50,19 +51,21 @@ void TsdfReference::integrate(const std::vector<float>& depth, int width, int he
         const double dd = depth[pix];
         if (!(dd > 0)) continue;
         const double sdf = dd - c[2];
-        if (std::abs(sdf + trunc) < margin_m) ambiguous[v] = 1;
-        if (sdf < -trunc) continue;
+        if (std::abs(sdf + behind) < margin_m) ambiguous[v] = 1;
+        if (sdf < -behind) continue;
         const double obs = std::min(1.0, sdf / trunc);
+        const double w_obs = options.behind_dropoff ? 1.0 + std::min(obs, 0.0) : 1.0;
+        if (!(w_obs > 0)) continue;
         const double w_old = weight[v];
-        const double w_sum = w_old + 1.0;
-        tsdf[v] = (tsdf[v] * w_old + obs) / w_sum;
+        const double w_sum = w_old + w_obs;
+        tsdf[v] = (tsdf[v] * w_old + obs * w_obs) / w_sum;
         weight[v] = options.max_weight > 0 ? std::min(w_sum, double(options.max_weight)) : w_sum;
         if (options.color) {
           uint32_t packed = 0;
           for (int s = 0; s < 24; s += 8) {
             const double o = double((color[v] >> s) & 255u);
             const double n = double((rgb[pix] >> s) & 255u);
-            const double avg = (o * w_old + n) / w_sum;
+            const double avg = (o * w_old + n * w_obs) / w_sum;
             packed |= uint32_t(std::min(std::floor(avg + 0.5), 255.0)) << s;
           }
           color[v] = packed;

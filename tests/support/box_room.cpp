@@ -66,11 +66,11 @@ double distance_to_box(const Eigen::Vector3d& p, const SolidBox& b) {
   return outside.norm();
 }
 
-}  // namespace
-
-std::vector<float> render_depth(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w,
-                                int width, int height) {
-  std::vector<float> depth(size_t(width) * size_t(height), 0.0f);
+// Ray parameter of each pixel's first hit along R (u, v, 1) (so it is the depth z), +inf for none;
+// `hit` gets (pixel index, t) per pixel.
+template <typename Hit>
+void cast_rays(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w, int width,
+               int height, Hit&& hit) {
   const Eigen::Matrix3d R = c2w.block<3, 3>(0, 0);
   const Eigen::Vector3d o = c2w.block<3, 1>(0, 3);
   for (int v = 0; v < height; ++v)
@@ -79,9 +79,38 @@ std::vector<float> render_depth(const BoxRoom& room, const Eigen::Matrix3d& K, c
       const Eigen::Vector3d d = R * dc;
       double t = ray_exit_room(o, d, room.size);
       for (const SolidBox& b : room.solids) t = std::min(t, ray_enter_box(o, d, b));
-      if (std::isfinite(t)) depth[size_t(v) * size_t(width) + size_t(u)] = float(t);
+      hit(size_t(v) * size_t(width) + size_t(u), o + t * d, t);
     }
+}
+
+}  // namespace
+
+std::vector<float> render_depth(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w,
+                                int width, int height) {
+  std::vector<float> depth(size_t(width) * size_t(height), 0.0f);
+  cast_rays(room, K, c2w, width, height, [&](size_t i, const Eigen::Vector3d&, double t) {
+    if (std::isfinite(t)) depth[i] = float(t);
+  });
   return depth;
+}
+
+std::vector<int> render_face_ids(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w,
+                                 int width, int height) {
+  const std::vector<SceneRect> rects = scene_rects(room);
+  std::vector<int> ids(size_t(width) * size_t(height), -1);
+  cast_rays(room, K, c2w, width, height, [&](size_t i, const Eigen::Vector3d& p, double t) {
+    if (!std::isfinite(t)) return;
+    double best = 1e-6;  // the hit lies on its face up to rounding
+    for (size_t r = 0; r < rects.size(); ++r) {
+      const SceneRect& q = rects[r];
+      const double off = std::abs(q.normal.dot(p) + q.offset);
+      if (off < best && ((p - q.lo).array() > -1e-6).all() && ((q.hi - p).array() > -1e-6).all()) {
+        best = off;
+        ids[i] = int(r);
+      }
+    }
+  });
+  return ids;
 }
 
 double distance_to_surface(const BoxRoom& room, const Eigen::Vector3d& p) {

@@ -37,6 +37,11 @@ Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& targe
 std::vector<float> render_depth(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w,
                                 int width, int height);
 
+// Index into scene_rects(room) of the face each pixel's ray hits first, -1 where it hits none of them
+// (the floor under a box cannot be hit; a face against a wall is the wall's).
+std::vector<int> render_face_ids(const BoxRoom& room, const Eigen::Matrix3d& K, const Eigen::Matrix4d& c2w,
+                                 int width, int height);
+
 // Distance from p to the nearest surface point of the scene (walls and solid boxes).
 double distance_to_surface(const BoxRoom& room, const Eigen::Vector3d& p);
 

@@ -36,6 +36,22 @@ std::vector<Eigen::Matrix4d> box_room_views(const BoxRoom& room) {
   return views;
 }
 
+std::array<uint8_t, 3> box_room_face_color(int r) {
+  static constexpr std::array<std::array<uint8_t, 3>, 12> kPalette{{{200, 60, 60},
+                                                                    {60, 180, 70},
+                                                                    {50, 90, 210},
+                                                                    {220, 200, 40},
+                                                                    {170, 60, 190},
+                                                                    {40, 190, 200},
+                                                                    {230, 130, 30},
+                                                                    {120, 120, 120},
+                                                                    {90, 40, 20},
+                                                                    {150, 220, 130},
+                                                                    {240, 160, 190},
+                                                                    {30, 60, 90}}};
+  return kPalette[size_t(r) % kPalette.size()];
+}
+
 void write_seven_scenes_scan(const std::string& dir, const BoxRoom& room,
                              const std::vector<Eigen::Matrix4d>& views, const ScanCamera& camera) {
   namespace fs = std::filesystem;
@@ -45,11 +61,19 @@ void write_seven_scenes_scan(const std::string& dir, const BoxRoom& room,
     k << std::setprecision(17);
     for (int r = 0; r < 3; ++r) k << camera.K(r, 0) << " " << camera.K(r, 1) << " " << camera.K(r, 2) << "\n";
   }
-  const cv::Mat color(camera.height, camera.width, CV_8UC3, cv::Scalar(90, 140, 200));
   for (size_t i = 0; i < views.size(); ++i) {
     char stem[64];
     std::snprintf(stem, sizeof stem, "frame-%06zu", i);
     const std::vector<float> depth = render_depth(room, camera.K, views[i], camera.width, camera.height);
+    const std::vector<int> face = render_face_ids(room, camera.K, views[i], camera.width, camera.height);
+    cv::Mat color(camera.height, camera.width, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int y = 0; y < camera.height; ++y)
+      for (int x = 0; x < camera.width; ++x) {
+        const int f = face[size_t(y) * size_t(camera.width) + size_t(x)];
+        if (f < 0) continue;
+        const auto c = box_room_face_color(f);
+        color.at<cv::Vec3b>(y, x) = cv::Vec3b(c[2], c[1], c[0]);  // OpenCV stores BGR
+      }
     cv::Mat mm(camera.height, camera.width, CV_16UC1);
     for (int y = 0; y < camera.height; ++y)
       for (int x = 0; x < camera.width; ++x) {

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,7 +28,11 @@ struct ScanCamera {
   Eigen::Matrix3d K = (Eigen::Matrix3d() << 165, 0, 120.3, 0, 165, 90.1, 0, 0, 1).finished();
 };
 
-// frame-%06d.{color.png, depth.png, pose.txt} and camera-intrinsics.txt under `dir` (created).
+// The colour of face r of scene_rects (RGB; distinct, mid-range so averages are not clipped).
+std::array<uint8_t, 3> box_room_face_color(int r);
+
+// frame-%06d.{color.png, depth.png, pose.txt} and camera-intrinsics.txt under `dir` (created); each face
+// is painted in box_room_face_color.
 void write_seven_scenes_scan(const std::string& dir, const BoxRoom& room,
                              const std::vector<Eigen::Matrix4d>& views, const ScanCamera& camera = {});
 
