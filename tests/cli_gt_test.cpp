@@ -1,6 +1,7 @@
 // `uniplane gt` and `uniplane baseline ransac` through the executable, on a box room scanned in the test
-// (ray-cast depth written as a 7-Scenes folder): the GT planes recover the room's planar faces (F >= 0.95
-// against the room's own plane mesh, every face matched by a plane), files are written atomically, the
+// (ray-cast depth and painted faces written as a 7-Scenes folder): the GT planes recover the room's planar
+// faces (F >= 0.95 against the room's own plane mesh, every face matched by a plane, its colour the
+// face's paint, a texture per plane in planes.glb), files are written atomically, the
 // baseline's output is scored by `uniplane eval`, and bad input fails cleanly.
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/eval/scene_eval.h"
+#include "host/export/gltf.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
 #include "tests/support/room_scan.h"
@@ -39,20 +41,36 @@ TEST_F(CliGt, RecoversTheRoomsPlanes) {
                                            (*dir_ / "gt") + "' --render '" + (*dir_ / "gt.png") + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("TSDF fusion: "), std::string::npos) << r.output;  // progress
-  for (const char* f : {"gt/planes.json", "gt/planes_mesh.ply", "gt/tsdf_mesh.ply", "gt/run.json", "gt.png"})
+  for (const char* f :
+       {"gt/planes.json", "gt/planes.glb", "gt/planes_mesh.ply", "gt/tsdf_mesh.ply", "gt/run.json", "gt.png"})
     EXPECT_TRUE(std::filesystem::exists(*dir_ / f)) << f;
 
   // Every planar face of the room is found: a plane with its normal within 3° and offset within 1.5 cm.
   const host::PlaneSet set = host::read_planes_json(*dir_ / "gt/planes.json");
   const auto rects = test::scene_rects(room_);
+  // Its colour is the face's paint (the median over the plane's vertices, so the rim near a
+  // differently painted neighbour does not move it).
+  int worst_color = 0;
   for (size_t i = 0; i < rects.size(); ++i) {
     bool found = false;
-    for (const auto& p : set.planes)
-      found |= p.normal.dot(rects[i].normal) > std::cos(3 * M_PI / 180) &&
-               std::abs(p.offset - rects[i].offset) < 0.015;
+    for (const auto& p : set.planes) {
+      if (!(p.normal.dot(rects[i].normal) > std::cos(3 * M_PI / 180) &&
+            std::abs(p.offset - rects[i].offset) < 0.015))
+        continue;
+      found = true;
+      const auto want = test::box_room_face_color(int(i));
+      for (int c = 0; c < 3; ++c)
+        worst_color = std::max(worst_color, std::abs(int(p.color[c]) - int(want[c])));
+    }
     EXPECT_TRUE(found) << "rect " << i << " normal " << rects[i].normal.transpose() << " offset "
                        << rects[i].offset;
   }
+  EXPECT_LE(worst_color, 6);
+  RecordProperty("worst_plane_color_error", std::to_string(worst_color));
+  // planes.glb: a textured material per plane (the texture from the fused colour).
+  const tinygltf::Model glb = host::load_glb(*dir_ / "gt/planes.glb");
+  EXPECT_EQ(glb.meshes.size(), set.planes.size());
+  EXPECT_EQ(glb.textures.size(), set.planes.size());
   EXPECT_LE(set.planes.size(), rects.size() + 2) << "over-segmented";
   const size_t views = test::box_room_views(room_).size();
   for (const auto& p : set.planes) {  // frames that saw the plane: some, not all (it faces one way)

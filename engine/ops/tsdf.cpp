@@ -85,7 +85,10 @@ TsdfVolume::TsdfVolume(vk::Context& ctx, const TsdfGrid& grid, const TsdfOptions
     tag.append(std::to_string(s.z0)).append(":").append(std::to_string(s.z0 + s.nz)).append("]");
     s.tsdf = Tensor::empty(ctx, {n}, DType::f32, "tsdf" + tag);
     s.weight = Tensor::empty(ctx, {n}, DType::f32, "tsdf_weight" + tag);
-    if (options.color) s.color = Tensor::empty(ctx, {n}, DType::u32, "tsdf_color" + tag);
+    if (options.color) {
+      s.color = Tensor::empty(ctx, {n}, DType::u32, "tsdf_color" + tag);
+      s.color_weight = Tensor::empty(ctx, {n}, DType::f32, "tsdf_color_weight" + tag);
+    }
     slabs_.push_back(std::move(s));
   }
 }
@@ -94,7 +97,10 @@ void TsdfVolume::reset(vk::Recorder& rec) {
   for (const Slab& s : slabs_) {
     fill(rec, s.tsdf, 1.0f);
     fill(rec, s.weight, 0.0f);
-    if (s.color.defined()) fill_bits(rec, s.color, 0u);
+    if (s.color.defined()) {
+      fill_bits(rec, s.color, 0u);
+      fill(rec, s.color_weight, 0.0f);
+    }
   }
 }
 
@@ -150,10 +156,13 @@ void TsdfVolume::integrate(vk::Recorder& rec, const Tensor& depth, const TsdfVie
     if (options_.color) args.push_back(color.arg());
     args.push_back(s.tsdf.arg());
     args.push_back(s.weight.arg());
-    if (options_.color) args.push_back(s.color.arg());
+    if (options_.color) {
+      args.push_back(s.color.arg());
+      args.push_back(s.color_weight.arg());
+    }
     // ~40 flops per voxel to place and project it; reads and writes tsdf and weight (and colour).
     const double n = double(push.count);
-    const double bytes = n * (options_.color ? 28.0 : 20.0);
+    const double bytes = n * (options_.color ? 36.0 : 20.0);
     rec.dispatch(pipe, std::move(args), push, grid_1d(push.count),
                  {options_.color ? "tsdf_integrate_color" : "tsdf_integrate", shape, 40.0 * n, bytes});
   }

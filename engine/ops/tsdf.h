@@ -84,7 +84,7 @@ class TsdfVolume {
  private:
   struct Slab {
     int64_t z0 = 0, nz = 0;
-    Tensor tsdf, weight, color;
+    Tensor tsdf, weight, color, color_weight;
   };
   vk::Context& ctx_;
   TsdfGrid grid_;

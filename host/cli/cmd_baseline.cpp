@@ -57,8 +57,8 @@ void add_baseline_command(CLI::App& app, GlobalOptions& g) {
     std::cout << "sequential RANSAC: " << set.planes.size() << " planes ("
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count() << " s)\n";
     const auto files = host::write_plane_outputs(a->mesh.out, set, sm.mesh);
-    std::cout << "wrote " << files.planes_json << ", " << files.planes_mesh << ", " << files.mesh
-              << ", run.json\n";
+    std::cout << "wrote " << files.planes_json << ", " << files.planes_glb << ", " << files.planes_mesh
+              << ", " << files.mesh << ", run.json\n";
     nlohmann::json run = host::scene_mesh_report(sm, a->mesh.fusion);
     run["command"] = "baseline ransac";
     run["ransac"] = {{"iterations", a->ransac.iterations},

@@ -1,6 +1,7 @@
 // `uniplane gt DIR --out OUT`: plane ground truth from an RGB-D sequence: TSDF fusion of the depth on the
 // GPU, marching cubes, plane segmentation of the mesh (host/gt/plane_segmentation.h), written as
-// planes.json, planes_mesh.ply (PlanarRecon's id colours) and tsdf_mesh.ply.
+// planes.json, planes.glb (colours and textures from the fused colour), planes_mesh.ply (PlanarRecon's id
+// colours) and tsdf_mesh.ply (RGB vertex colours).
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -63,8 +64,8 @@ void add_gt_command(CLI::App& app, GlobalOptions& g) {
     std::cout << set.planes.size() << " planes, " << area << " m², " << planar << " of "
               << sm.mesh.vertices.size() << " mesh vertices planar (" << seg_seconds << " s)\n";
     const auto files = host::write_plane_outputs(a->mesh.out, set, sm.mesh);
-    std::cout << "wrote " << files.planes_json << ", " << files.planes_mesh << ", " << files.mesh
-              << ", run.json\n";
+    std::cout << "wrote " << files.planes_json << ", " << files.planes_glb << ", " << files.planes_mesh
+              << ", " << files.mesh << ", run.json\n";
     nlohmann::json run = host::scene_mesh_report(sm, a->mesh.fusion);
     run["command"] = "gt";
     run["segmentation"] = {

@@ -3,13 +3,15 @@
 #include <filesystem>
 
 #include "engine/vk/error.h"
+#include "host/export/glb_writer.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
 
 namespace uniplane::host {
 
 PlaneSet plane_set_from_labels(const PlyMesh& mesh, const std::vector<int>& vertex_plane,
-                               const std::vector<MeshPlane>& planes, const std::vector<int>& frames) {
+                               const std::vector<MeshPlane>& planes, const std::vector<int>& frames,
+                               const PlaneTextureOptions& texture) {
   if (vertex_plane.size() != mesh.vertices.size())
     throw Error("plane set: " + std::to_string(vertex_plane.size()) + " labels for " +
                 std::to_string(mesh.vertices.size()) + " vertices");
@@ -20,6 +22,10 @@ PlaneSet plane_set_from_labels(const PlyMesh& mesh, const std::vector<int>& vert
         vertex_plane[size_t(f[2])] == l)
       faces[size_t(l)].push_back(f);
   }
+  const bool with_color = !mesh.colors.empty();
+  if (with_color && mesh.colors.size() != mesh.vertices.size())
+    throw Error("plane set: " + std::to_string(mesh.colors.size()) + " colours for " +
+                std::to_string(mesh.vertices.size()) + " vertices");
   PlaneSet set;
   std::vector<int> local(mesh.vertices.size(), -1);
   for (size_t i = 0; i < planes.size(); ++i) {
@@ -30,6 +36,7 @@ PlaneSet plane_set_from_labels(const PlyMesh& mesh, const std::vector<int>& vert
     p.offset = planes[i].plane.offset;
     p.color = instance_color(p.id);
     p.frames = frames;
+    std::vector<std::array<uint8_t, 3>> colors;  // the mesh's colours of p.vertices, when it has them
     for (const auto& f : faces[i]) {
       Eigen::Vector3i g;
       for (int k = 0; k < 3; ++k) {
@@ -38,6 +45,7 @@ PlaneSet plane_set_from_labels(const PlyMesh& mesh, const std::vector<int>& vert
           const Eigen::Vector3d& x = mesh.vertices[size_t(f[k])];
           l = int(p.vertices.size());
           p.vertices.push_back(x - (p.normal.dot(x) + p.offset) * p.normal);
+          if (with_color) colors.push_back(mesh.colors[size_t(f[k])]);
         }
         g[k] = l;
       }
@@ -45,6 +53,10 @@ PlaneSet plane_set_from_labels(const PlyMesh& mesh, const std::vector<int>& vert
     }
     for (const auto& f : faces[i])
       for (int k = 0; k < 3; ++k) local[size_t(f[k])] = -1;
+    if (with_color) {
+      p.color = median_color(colors);
+      p.texture = plane_texture(p, colors, texture);
+    }
     set.planes.push_back(std::move(p));
   }
   return set;
@@ -60,8 +72,10 @@ PlaneOutputFiles write_plane_outputs(const std::string& dir, const PlaneSet& set
   PlaneOutputFiles files;
   files.planes_json = (fs::path(dir) / "planes.json").string();
   files.planes_mesh = (fs::path(dir) / "planes_mesh.ply").string();
+  files.planes_glb = (fs::path(dir) / "planes.glb").string();
   write_planes_json(files.planes_json, set);
   write_planarrecon_ply(files.planes_mesh, set);
+  write_glb(files.planes_glb, set);
   if (!mesh.faces.empty()) {
     files.mesh = (fs::path(dir) / mesh_name).string();
     write_ply(files.mesh, mesh);

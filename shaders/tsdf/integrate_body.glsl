@@ -3,7 +3,7 @@
 // sample point into the depth map, take the nearest pixel's depth, and fold the truncated projective
 // signed distance into the running weighted average (KinectFusion; andyzeng/tsdf-fusion). Behind the
 // surface (sdf < 0) the update is cut at −behind (≤ trunc), and with `dropoff` its weight falls as
-// 1 + sdf / trunc: a view that grazes a convex edge sees free space just past the edge as "behind" the
+// 1 + sdf / trunc (colour: averaged with the same weights, from pixels within the band only): a view that grazes a convex edge sees free space just past the edge as "behind" the
 // surface, and these rules keep such projective (non-Euclidean) distances from moving the surface.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
@@ -13,6 +13,7 @@ layout(binding = 1) uniform usamplerBuffer color;  // r32ui, H*W packed 0x00BBGG
 layout(r32f, binding = 2) uniform imageBuffer tsdf;
 layout(r32f, binding = 3) uniform imageBuffer weight;
 layout(r32ui, binding = 4) uniform uimageBuffer vcolor;
+layout(r32f, binding = 5) uniform imageBuffer cweight;  // the colour average's own weight
 #else
 layout(r32f, binding = 1) uniform imageBuffer tsdf;
 layout(r32f, binding = 2) uniform imageBuffer weight;
@@ -65,15 +66,21 @@ void main() {
   imageStore(tsdf, vi, vec4((t_old * w_old + obs * w_obs) / w_sum));
   imageStore(weight, vi, vec4(p.max_weight > 0.0 ? min(w_sum, p.max_weight) : w_sum));
 #ifdef TSDF_WITH_COLOR
+  // Colour only from a pixel whose surface is within the band of the voxel (sdf < trunc): a free voxel
+  // near an edge also sees, past the edge, a far surface whose paint is not its own.
+  if (!(sdf < p.trunc)) return;
   const uint c_obs = texelFetch(color, int(pix)).r;
   const uint c_old = imageLoad(vcolor, vi).r;
+  const float cw_old = imageLoad(cweight, vi).r;
+  const float cw_sum = cw_old + w_obs;
   uint packed = 0u;
   for (uint s = 0u; s < 24u; s += 8u) {
     const float o = float((c_old >> s) & 255u);
     const float n = float((c_obs >> s) & 255u);
-    const uint m = uint(min(floor((o * w_old + n * w_obs) / w_sum + 0.5), 255.0));
+    const uint m = uint(min(floor((o * cw_old + n * w_obs) / cw_sum + 0.5), 255.0));
     packed |= m << s;
   }
   imageStore(vcolor, vi, uvec4(packed));
+  imageStore(cweight, vi, vec4(p.max_weight > 0.0 ? min(cw_sum, p.max_weight) : cw_sum));
 #endif
 }

@@ -9,6 +9,7 @@ TsdfReference::TsdfReference(const ops::TsdfGrid& g, const ops::TsdfOptions& o) 
   tsdf.assign(n, 1.0);
   weight.assign(n, 0.0);
   color.assign(o.color ? n : 0, 0u);
+  color_weight.assign(o.color ? n : 0, 0.0);
   ambiguous.assign(n, 0);
 }
 
@@ -60,15 +61,18 @@ void TsdfReference::integrate(const std::vector<float>& depth, int width, int he
         const double w_sum = w_old + w_obs;
         tsdf[v] = (tsdf[v] * w_old + obs * w_obs) / w_sum;
         weight[v] = options.max_weight > 0 ? std::min(w_sum, double(options.max_weight)) : w_sum;
-        if (options.color) {
+        if (options.color && std::abs(sdf - trunc) < margin_m) ambiguous[v] = 1;
+        if (options.color && sdf < trunc) {
+          const double cw_old = color_weight[v], cw_sum = cw_old + w_obs;
           uint32_t packed = 0;
           for (int s = 0; s < 24; s += 8) {
             const double o = double((color[v] >> s) & 255u);
             const double n = double((rgb[pix] >> s) & 255u);
-            const double avg = (o * w_old + n * w_obs) / w_sum;
+            const double avg = (o * cw_old + n * w_obs) / cw_sum;
             packed |= uint32_t(std::min(std::floor(avg + 0.5), 255.0)) << s;
           }
           color[v] = packed;
+          color_weight[v] = options.max_weight > 0 ? std::min(cw_sum, double(options.max_weight)) : cw_sum;
         }
       }
 }
