@@ -3,8 +3,9 @@
 // sample point into the depth map, take the nearest pixel's depth, and fold the truncated projective
 // signed distance into the running weighted average (KinectFusion; andyzeng/tsdf-fusion). Behind the
 // surface (sdf < 0) the update is cut at −behind (≤ trunc), and with `dropoff` its weight falls as
-// 1 + sdf / trunc (colour: averaged with the same weights, from pixels within the band only): a view that grazes a convex edge sees free space just past the edge as "behind" the
+// 1 + sdf / trunc: a view that grazes a convex edge sees free space just past the edge as "behind" the
 // surface, and these rules keep such projective (non-Euclidean) distances from moving the surface.
+// Colour is averaged with the same per-view weights, but only from pixels within the band (own weight).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(binding = 0) uniform samplerBuffer depth;  // r32f, H*W metres, <= 0: no depth
