@@ -412,6 +412,8 @@ TEST_F(SparseUNet, CoarseToFinePassWithTheUNet) {
   std::vector<nn::LevelImages> images;
   for (int factor : {4, 2, 1}) {  // 2 channels per level: the tiny preset's inputs (6, 14, 14)
     nn::LevelImages level;
+    level.image_width = w;
+    level.image_height = hgt;
     const int iw = w / factor, ih = hgt / factor;
     // Features: the rendered depth (nearest pixel) and a random channel.
     std::vector<float> f;

@@ -34,21 +34,6 @@ Tensor add(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tensor& b) {
   return y;
 }
 
-Tensor activation(vk::Recorder& rec, Tape* tape, ops::Activation act, const Tensor& x) {
-  Tensor y = Tensor::empty(x.context(), x.shape(), DType::f32, x.name() + "." + ops::activation_name(act));
-  ops::activation(rec, act, x, y);
-  if (!tape || !tape->requires_grad(x)) return y;
-  tape->record("activation", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor* dy = t.find_grad(y);
-    if (!dy) throw Error("tape: activation backward ran without a gradient for its output");
-    // dx = dy * act'(x), then added into x's gradient.
-    const Tensor dx = Tensor::empty(x.context(), x.shape(), DType::f32, "activation.dx");
-    ops::activation_backward(r, act, x, *dy, dx);
-    accumulate_into(r, t, x, dx);
-  });
-  return y;
-}
-
 Tensor upsample_nearest2x(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& skip) {
   if (x.rank() != 4)
     throw Error("nn::upsample_nearest2x: '" + x.name() + "' is " + shape_string(x.shape()) +

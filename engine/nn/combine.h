@@ -11,9 +11,6 @@ namespace uniplane::nn {
 // a + b (equal shapes). Allocates the result.
 Tensor add(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tensor& b);
 
-// act(x) elementwise (ops::unary), for activations an op cannot fuse (after a norm or a sum).
-Tensor activation(vk::Recorder& rec, Tape* tape, ops::Activation act, const Tensor& x);
-
 // upsample_nearest2x(x) + skip (skip undefined: none), x N x H x W x C. Allocates N x 2H x 2W x C.
 Tensor upsample_nearest2x(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& skip);
 

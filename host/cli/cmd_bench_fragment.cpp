@@ -114,6 +114,8 @@ std::vector<nn::LevelImages> level_images(vk::Context& ctx, const FragmentBenchO
   for (int l = 0; l < 3; ++l) {
     nn::LevelImages li;
     li.features = maps[size_t(l)];
+    li.image_width = int(w);
+    li.image_height = int(h);
     for (const host::CameraView& v : r.views) {
       ops::BackprojectView bv;
       Eigen::Matrix3d Ks = v.K;

@@ -56,8 +56,8 @@ ConvBlock::ConvBlock(int kernel_volume, int64_t cin, int64_t cout, const NormOpt
 
 Tensor ConvBlock::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x,
                           const ops::KernelMap& map) const {
-  return nn::activation(rec, tape, Activation::relu,
-                        norm_->forward(rec, tape, conv_->forward(rec, tape, x, map)));
+  return nn::activation(rec, tape, norm_->forward(rec, tape, conv_->forward(rec, tape, x, map)),
+                        Activation::relu);
 }
 
 ResidualBlock::ResidualBlock(int64_t cin, int64_t cout, const NormOptions& norm) {
@@ -75,11 +75,11 @@ ResidualBlock::ResidualBlock(int64_t cin, int64_t cout, const NormOptions& norm)
 
 Tensor ResidualBlock::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x, const ops::KernelMap& subm,
                               const ops::KernelMap& identity) const {
-  const Tensor h = nn::activation(rec, tape, Activation::relu,
-                                  norm1_->forward(rec, tape, conv1_->forward(rec, tape, x, subm)));
+  const Tensor h = nn::activation(rec, tape, norm1_->forward(rec, tape, conv1_->forward(rec, tape, x, subm)),
+                                  Activation::relu);
   const Tensor main = norm2_->forward(rec, tape, conv2_->forward(rec, tape, h, subm));
   const Tensor shortcut = proj_ ? proj_norm_->forward(rec, tape, proj_->forward(rec, tape, x, identity)) : x;
-  return nn::activation(rec, tape, Activation::relu, nn::add(rec, tape, main, shortcut));
+  return nn::activation(rec, tape, nn::add(rec, tape, main, shortcut), Activation::relu);
 }
 
 PointTransform::PointTransform(int64_t cin, int64_t cout, const NormOptions& norm) {
@@ -91,7 +91,7 @@ PointTransform::PointTransform(int64_t cin, int64_t cout, const NormOptions& nor
 
 Tensor PointTransform::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x) const {
   const Tensor h = nn::linear(rec, tape, x, *weight_, bias_, Activation::none);
-  return nn::activation(rec, tape, Activation::relu, norm_->forward(rec, tape, h));
+  return nn::activation(rec, tape, norm_->forward(rec, tape, h), Activation::relu);
 }
 
 }  // namespace uniplane::volume_net
