@@ -21,11 +21,11 @@ layout(push_constant) uniform Push {
   int cnx, cny, cnz;  // coarse level dims
 } p;
 #include "find_point.glsl"
-int find_coarse(ivec4 q) {
-  const ivec3 g = q.xyz / p.coarse_stride;  // q >= 0
+// The coarse row at coarse-grid cell g >= 0 with batch b, or -1 (no division: g is in grid units).
+int find_coarse(ivec3 g, int b) {
   if (any(greaterThanEqual(g, ivec3(p.cnx, p.cny, p.cnz)))) return -1;
   const int r = texelFetch(coarse_grid, (g.z * p.cny + g.y) * p.cnx + g.x).r;
-  return r >= 0 && texelFetch(coarse_coords, r) == q ? r : -1;
+  return r >= 0 && texelFetch(coarse_coords, r) == ivec4(g * p.coarse_stride, b) ? r : -1;
 }
 void main() {
   const uint i = global_index();
@@ -41,14 +41,14 @@ void main() {
     return;
   }
   const int S = p.coarse_stride;
-  const ivec3 base = c.xyz / S * S;
-  const vec3 f = vec3(c.xyz - base) / float(S);
+  const ivec3 cell = c.xyz / S;
+  const vec3 f = vec3(c.xyz - cell * S) / float(S);
   int rows[8];
   float w[8];
   float sum = 0.0;
   for (int k = 0; k < 8; ++k) {
     const ivec3 o = ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
-    rows[k] = find_coarse(ivec4(base + S * o, c.w));
+    rows[k] = find_coarse(cell + o, c.w);
     const vec3 a = mix(vec3(1.0) - f, f, bvec3(o));
     w[k] = rows[k] >= 0 ? a.x * a.y * a.z : 0.0;
     sum += w[k];

@@ -30,6 +30,7 @@ std::string fmt(const char* f, double v) {
 
 struct Timing {
   double wall_ms = 0, gpu_ms = 0, flops = 0, bytes = 0;
+  std::vector<std::pair<std::string, double>> last;  // the last repeat's dispatches: name, ms
 };
 
 // Median wall time and median summed device time of `run` (which records and submits itself), with the
@@ -44,7 +45,9 @@ Timing time_it(vk::Context& ctx, int repeats, const std::function<void()>& run) 
     run();
     wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double ms = 0, flops = 0, bytes = 0;
+    t.last.clear();
     for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
+      t.last.emplace_back(e.name, e.ms());
       ms += e.ms();
       flops += e.flops;
       bytes += e.bytes;
@@ -142,7 +145,9 @@ int run_point_voxel_bench(vk::Context& ctx, const PointVoxelBenchOptions& o, std
       << o.fragment[0] << "x" << o.fragment[1] << "x" << o.fragment[2] << " fragment, " << nv
       << " coarse voxels (stride " << o.ratio << "), C " << ch << ", median of " << o.repeats << "\n";
   out << "  map (index grids, corners, counts): GPU " << fmt("%.3f", t_map.gpu_ms) << " ms  wall "
-      << fmt("%.3f", t_map.wall_ms) << " ms\n";
+      << fmt("%.3f", t_map.wall_ms) << " ms; last repeat:";
+  for (const auto& [name, ms] : t_map.last) out << " " << name << " " << fmt("%.2f", ms);
+  out << " ms\n";
   out << "  pass                 MFLOP | kernel ms  GFLOP/s  GB/s | wall ms";
   for (const PeerPointVoxelResult& peer : peers) out << " | CPU " << peer.threads << " thr ms";
   out << " | ratio kernel (wall) | max rel err\n";
