@@ -44,9 +44,10 @@ struct PointVoxelMap {
   Tensor voxel_offsets;  // (n_voxels + 1) u32
   Tensor voxel_points;   // (8 · n_points) i32: point rows (the first voxel_offsets[n_voxels] used)
   Tensor voxel_weights;  // (8 · n_points) f32: their corner weights
-  Tensor point_coords;   // (n_points, 4) i32, the points' coordinates
-  Tensor coarse_coords;  // (n_voxels, 4) i32
-  Tensor point_grid;     // the points' dense index grid (volume.h index_grid)
+  // The inputs and the points' lookup, kept for callers (the passes above need only the lists).
+  Tensor point_coords;                  // (n_points, 4) i32, the points' coordinates
+  Tensor coarse_coords;                 // (n_voxels, 4) i32
+  Tensor point_grid;                    // the points' dense index grid (volume.h index_grid)
   std::array<int32_t, 3> point_dims{};  // its (nx, ny, nz)
 };
 
