@@ -1,7 +1,8 @@
 // ops::gemm against the double-precision reference, for every formulation (the CPU subgroup-rotation
-// kernel on packed operands and the CPU direct small-problem kernel, each forced by GemmOptions::path,
-// and the GPU shared-memory tiled kernel, forced by its own context), all transpose
-// combinations, alpha/beta, bias with each activation, odd sizes, chunked packing and split grids.
+// kernel on packed operands, or unpacked ones where k is contiguous and K a multiple of 16, and the CPU
+// direct small-problem kernel, each forced by GemmOptions::path, and the GPU shared-memory tiled kernel,
+// forced by its own context), all transpose combinations, alpha/beta, bias with each activation, odd
+// sizes, chunked packing and split grids.
 //
 // Tolerance: |C - C_ref| <= 2e-7 * (K + 4) * (|alpha| S + |beta| |C0| + |bias|) + 1e-6 per element, where
 // S = sum_k |op(A)_ik| |op(B)_kj|: the worst-case float32 rounding bound of a K-term sum (~K * 6e-8 * S),
@@ -235,6 +236,47 @@ TEST_F(Gemm, ChunkedPackingAndSplitGrids) {
       check_case(*ctx, s, 411);
     }
   }
+}
+
+// Where K is a multiple of the rotation kernel's k-unroll (16), an operand stored with k contiguous (A,
+// or B stored N x K) is read unpacked: odd M and N (partial 8-row blocks), every transpose, row and
+// column chunks starting past 0 (rows past a chunk's end repeat its last row), alpha, beta and a bias;
+// the profile shows which operands were packed (a k-strided one still is, by the transposing path
+// where its leading dimension is a multiple of 4: 44 and 36).
+TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
+  vk::ContextOptions o;
+  o.kernels = vk::KernelTarget::cpu;
+  o.profile = true;
+  auto ctx = test::TestDevice::get().make_context(o);
+  if (ops::gemm_kernel_name(*ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
+  struct Shape3 {
+    int64_t m, n, k;
+    uint64_t max_packed_bytes;
+  };
+  uint32_t seed = 700;
+  // 16-row blocks of K = 32 are 2 KiB: 4 KiB chunks split 75 x 50 into 3 row and 2 column chunks.
+  for (const Shape3& s : {Shape3{37, 29, 48, 0}, Shape3{44, 36, 48, 0}, Shape3{1, 1, 16, 0},
+                          Shape3{75, 50, 32, 4096}, Shape3{76, 52, 32, 4096}})
+    for (int t = 0; t < 4; ++t) {
+      Case c{s.m, s.n, s.k};
+      c.trans_a = t & 1;
+      c.trans_b = t & 2;
+      c.alpha = 0.5f;
+      c.beta = -1.5f;
+      c.bias = true;
+      c.act = Activation::relu;
+      c.max_packed_bytes = s.max_packed_bytes;
+      ctx->profiler()->clear();
+      check_case(*ctx, c, seed++);
+      uint64_t packs = 0;
+      for (const vk::ProfiledDispatch& d : ctx->profiler()->events()) packs += d.name == "gemm_pack";
+      // Packed operands: A^T and B (k strided); chunked runs pack them once per chunk.
+      const uint64_t packed_operands = uint64_t(c.trans_a) + uint64_t(!c.trans_b);
+      if (s.max_packed_bytes == 0)
+        EXPECT_EQ(packs, packed_operands) << describe(c);
+      else
+        EXPECT_EQ(packs == 0, packed_operands == 0) << describe(c) << ": " << packs << " packs";
+    }
 }
 
 TEST_F(Gemm, DeclaresFlopsAndBytes) {

@@ -1,6 +1,7 @@
 #include "engine/ops/gemm.h"
 
 #include <algorithm>
+#include <array>
 
 #include "engine/ops/op_util.h"
 #include "engine/ops/rows.h"
@@ -30,11 +31,13 @@ struct RotatePush {
   uint32_t rows, cols, n, k4, row0, col0;
   float alpha, beta;
   uint32_t act, has_bias;
+  uint32_t a_ld4, b_ld4;  // texels per row of A / B^T where the kernel reads them unpacked
 };
 struct PackPush {
-  uint32_t k4, rows, k, row0, ld;
+  uint32_t k4, rows, k, row0, ld, blocks;
 };
 constexpr uint32_t kPackWG = 64;
+constexpr uint32_t kPackSquares = 4;  // transposing pack: 4x4 squares per invocation
 struct TiledPush {
   uint32_t m, n, k;
   float alpha, beta;
@@ -113,25 +116,43 @@ uint32_t round_up(uint32_t v, uint32_t m) {
 void pack(vk::Recorder& rec, const Tensor& src, bool k_contiguous, uint32_t row0, uint32_t rows, uint32_t k,
           uint32_t ld, uint32_t k4, const Tensor& packed) {
   vk::Context& ctx = src.context();
-  const PackPush push{k4, rows, k, row0, ld};
   const uint32_t blocks = uint32_t(packed.numel() / (4 * 8 * k4));
+  const PackPush push{k4, rows, k, row0, ld, blocks};
   const bool vec4 = ld % 4 == 0 && row0 % 4 == 0 && src.offset() % 16 == 0 && (!k_contiguous || k4 % 4 == 0);
-  const uint32_t per_block = vec4 ? k4 * 2 : k4 * 8;  // invocations per 8-row block
+  const uint32_t squares = kPackSquares;
+  // Scalar and k-contiguous paths: x within an 8-row block, y over blocks. Transposing vec4 path: x over
+  // texel columns (4 rows each), y over groups of `squares` 4x4 squares along k.
+  using Grid = std::array<uint32_t, 3>;
+  const Grid grid = !vec4          ? Grid{div_up(k4 * 8, kPackWG), blocks, 1}
+                    : k_contiguous ? Grid{div_up(k4 * 2, kPackWG), blocks, 1}
+                                   : Grid{div_up(blocks * 2, kPackWG), div_up(k4, squares), 1};
   const vk::Pipeline& pl = ctx.pipelines().get(
-      "gemm/pack", vk::SpecConstants().set(0, kPackWG).set_bool(1, k_contiguous).set_bool(2, vec4));
+      "gemm/pack",
+      vk::SpecConstants().set(0, kPackWG).set_bool(1, k_contiguous).set_bool(2, vec4).set(3, squares));
   rec.dispatch(pl,
                {src.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
                 packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT)},
-               push, {div_up(per_block, kPackWG), blocks, 1},
+               push, grid,
                {"gemm_pack", std::to_string(rows) + "x" + std::to_string(k) + (vec4 ? " vec4" : ""), 0,
                 4.0 * (double(rows) * k + double(packed.numel()))});
 }
 
+// Whether the rotation kernel can read a k-contiguous operand (rows of A, or rows of B^T stored N x K)
+// straight from its storage instead of a packed copy: rgba32f texels of k = 4q..4q+3 per row, no K
+// padding (K a multiple of the k-unroll), so packing adds nothing. With the k-unroll of 16 each lane
+// reads one whole 64-byte line of its row per step, the same lines per fetch as the packed layout.
+bool reads_unpacked(const Tensor& x, bool k_contiguous, const Dims& d, const RotateTile& t) {
+  return k_contiguous && d.k % t.ku == 0 && x.offset() % 16 == 0 &&
+         uint64_t(x.numel()) / 4 <= x.context().caps().max_texel_buffer_elements;
+}
+
+// `a_rows`: A itself (rows of op(A), k contiguous, reads_unpacked), read unpacked; else pack_a packs A.
 void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, const Tensor& c,
-                 const GemmOptions& o, const Dims& d, const RotateTile& t) {
+                 const GemmOptions& o, const Dims& d, const RotateTile& t, const Tensor* a_rows = nullptr) {
   vk::Context& ctx = c.context();
   const vk::DeviceCaps& caps = ctx.caps();
   const uint32_t k4 = round_up(d.k, t.ku) / 4;
+  const bool b_rows = reads_unpacked(b, o.trans_b, d, t);
   const uint32_t row_unit = kLanes * t.tm, col_unit = kLanes * t.c8;
   // Each packed chunk must fit one storage-buffer binding (written by the pack shader) and one texel view.
   uint64_t limit =
@@ -143,8 +164,13 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
   const uint32_t cols_per_chunk =
       uint32_t(std::clamp<uint64_t>(limit / unit_bytes_b, 1, (d.n + col_unit - 1) / col_unit)) * col_unit;
 
-  vk::PipelineRequest req{"gemm/rotate",
-                          vk::SpecConstants().set(0, kRotateWG).set(1, t.tm).set(2, t.c8).set(3, t.ku)};
+  vk::PipelineRequest req{"gemm/rotate", vk::SpecConstants()
+                                             .set(0, kRotateWG)
+                                             .set(1, t.tm)
+                                             .set(2, t.c8)
+                                             .set(3, t.ku)
+                                             .set_bool(4, a_rows != nullptr)
+                                             .set_bool(5, b_rows)};
   if (caps.subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;
@@ -155,14 +181,18 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
   for (uint32_t col0 = 0; col0 < d.n; col0 += cols_per_chunk) {
     const uint32_t cols = std::min(cols_per_chunk, d.n - col0);
     const uint32_t col_blocks = (cols + col_unit - 1) / col_unit;
-    Tensor bp = Tensor::empty(ctx, {int64_t(col_blocks) * col_unit * k4 * 4}, DType::f32, "gemm.b_packed");
     // Rows of B^T are columns of op(B): contiguous in k when B is stored N x K.
-    pack(rec, b, o.trans_b, col0, cols, d.k, o.trans_b ? d.k : d.n, k4, bp);
+    const Tensor bp =
+        b_rows ? b
+               : Tensor::empty(ctx, {int64_t(col_blocks) * col_unit * k4 * 4}, DType::f32, "gemm.b_packed");
+    if (!b_rows) pack(rec, b, o.trans_b, col0, cols, d.k, o.trans_b ? d.k : d.n, k4, bp);
     for (uint32_t row0 = 0; row0 < d.m; row0 += rows_per_chunk) {
       const uint32_t rows = std::min(rows_per_chunk, d.m - row0);
       const uint32_t row_blocks = (rows + row_unit - 1) / row_unit;
-      Tensor ap = Tensor::empty(ctx, {int64_t(row_blocks) * row_unit * k4 * 4}, DType::f32, "gemm.a_packed");
-      pack_a(rec, row0, rows, k4, ap);
+      const Tensor ap =
+          a_rows ? *a_rows
+                 : Tensor::empty(ctx, {int64_t(row_blocks) * row_unit * k4 * 4}, DType::f32, "gemm.a_packed");
+      if (!a_rows) pack_a(rec, row0, rows, k4, ap);
       const RotatePush push{rows,
                             cols,
                             d.n,
@@ -172,7 +202,9 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
                             o.alpha,
                             o.beta,
                             uint32_t(o.activation),
-                            o.bias.defined() ? 1u : 0u};
+                            o.bias.defined() ? 1u : 0u,
+                            d.k / 4,  // unpacked rows of A and B^T: K (a multiple of 16) floats each
+                            d.k / 4};
       const uint32_t subgroups = kRotateWG / kLanes;
       vk::OpStats s = total;
       const double share = double(rows) * cols / (double(d.m) * d.n);
@@ -351,7 +383,7 @@ void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, 
                                    const Tensor& ap) {
         pack(r, a, !o.trans_a, row0, rows, d.k, o.trans_a ? d.m : d.k, k4, ap);
       };
-      return gemm_rotate(rec, pack_a, b, c, o, d, t);
+      return gemm_rotate(rec, pack_a, b, c, o, d, t, reads_unpacked(a, !o.trans_a, d, t) ? &a : nullptr);
     }
   }
   // Per k-step of 16: the step itself and the staging loops over the 64x16 tiles of A and B.

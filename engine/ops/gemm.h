@@ -7,6 +7,8 @@
 //  - CPU devices (lavapipe): the operands are packed by shaders/gemm/pack into a lane-interleaved layout
 //    and multiplied by the subgroup-rotation kernel shaders/gemm/rotate (needs 8-lane subgroups; the
 //    required subgroup size is requested where the device allows it, otherwise the GPU kernel is used).
+//    Where K is a multiple of 16, an operand stored with k contiguous (A, or B stored N x K) is read
+//    as stored instead (no packing: the kernel's fetches touch the same cache lines either way).
 //    Problems too small for packing to pay off take shaders/gemm/direct instead: one dispatch straight
 //    from the unpacked operands (direct_vec4 where both operands can be read 4 floats at a time), up
 //    to the crossovers measured on lavapipe (kDirectGemmMaxFlops, kDirectVec4GemmMaxFlops).

@@ -7,17 +7,24 @@
 // needs no bounds checks. Transposes are absorbed here:
 //   K_CONTIGUOUS = true:  element (row, k) is src[(row0 + row) * ld + k]   (A, or B^T stored N x K)
 //   K_CONTIGUOUS = false: element (row, k) is src[k * ld + row0 + row]     (A^T stored K x M, or B)
-// VEC4 (ld and row0 multiples of 4, src bound as rgba32f) reads whole texels, four per invocation:
-// when k is contiguous, 16 consecutive k of one row; otherwise a 4 k x 4 row square (one texel per k),
-// stored transposed as the texels of 4 lanes. (Each subgroup of invocations costs llvmpipe about 100
-// cycles before it does anything, so one texel per invocation would be dominated by that.) Without VEC4, src is r32f, one element per fetch.
+// VEC4 (ld and row0 multiples of 4, src bound as rgba32f) reads whole texels:
+//  - k contiguous: four per invocation, 16 consecutive k of one row (one 64-byte line of the source).
+//    (Each subgroup of invocations costs llvmpipe about 100 cycles before it does anything, so one
+//    texel per invocation would be dominated by that.)
+//  - otherwise (transposing): T squares of 4 k x 4 rows per invocation (one texel per k), stored
+//    transposed as the texels of 4 lanes. Invocation x takes rows 4x..4x+3, so the 8 lanes of a
+//    subgroup fetch 128 contiguous bytes of a k row (the former layout, 2 texels of 4 k rows per
+//    subgroup, used half of every cache line and fetched each line twice).
+// Without VEC4, src is r32f, one element per fetch.
 // The output is an rgba32f image buffer: image stores are cheap scatters on llvmpipe, SSBO vec4 stores
 // with per-lane addresses are not (research/lavapipe-perf.md).
-// Grid: x covers one 8-row block (k4 * 8 invocations, or k4 * 2 for the VEC4 paths), y the
-// row blocks (no integer division per lane, which llvmpipe scalarises).
+// Grid: scalar and k-contiguous paths: x covers one 8-row block (k4 * 8 invocations, or k4 * 2), y the
+// row blocks (no integer division per lane, which llvmpipe scalarises). Transposing path: x covers
+// the 2 * blocks texel columns, y the k4 / T groups of T squares.
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool K_CONTIGUOUS = true;
 layout(constant_id = 2) const bool VEC4 = false;
+layout(constant_id = 3) const uint T = 4;  // transposing VEC4 path: 4x4 squares (along k) per invocation
 layout(binding = 0) uniform samplerBuffer src;  // r32f, or rgba32f with VEC4
 layout(binding = 1, rgba32f) uniform writeonly imageBuffer packed;
 layout(push_constant) uniform Push {
@@ -26,6 +33,7 @@ layout(push_constant) uniform Push {
   uint k;       // valid K
   uint row0;    // first source row of this chunk
   uint ld;      // source leading dimension (elements)
+  uint blocks;  // 8-row blocks of `packed` (rows past `rows` are zero)
 } p;
 
 float element(uint row, uint k) {
@@ -61,20 +69,28 @@ void main() {
       imageStore(packed, int((block * p.k4 + q0 + j) * 8u + (x & 7u)), v);
     }
   } else {
-    if (x >= p.k4 * 2u) return;  // x = q * 2 + h: rows 4h..4h+3 of the block, k = 4q..4q+3
-    const uint r = block * 8u + (x & 1u) * 4u;
-    const uint k = (x >> 1) * 4u;
-    vec4 t[4];
-    [[unroll]] for (uint i = 0u; i < 4u; ++i) {
-      t[i] = vec4(0.0);
-      // The square's first row is valid and row0 + r, ld are multiples of 4: the texel stays in row k + i.
-      if (r < p.rows && k + i < p.k) t[i] = texelFetch(src, int(((k + i) * p.ld + p.row0 + r) / 4u));
-    }
-    const uint out0 = (block * p.k4 + (x >> 1)) * 8u + (x & 1u) * 4u;
-    [[unroll]] for (uint j = 0u; j < 4u; ++j) {
-      // Rows past `rows` inside a partly valid square read the next elements of their k row: zero them.
-      const vec4 v = vec4(t[0][j], t[1][j], t[2][j], t[3][j]);
-      imageStore(packed, int(out0 + j), r + j < p.rows ? v : vec4(0.0));
+    const uint c4 = x;  // texel column: rows 4 * c4 .. 4 * c4 + 3
+    if (c4 >= p.blocks * 2u) return;
+    const uint r = c4 * 4u;
+    const uint col = (p.row0 + r) / 4u, ld4 = p.ld / 4u;
+    // Lanes 4h..4h+3 of block c4 / 2 hold rows r..r+3.
+    const uint lane0 = (c4 >> 1) * p.k4 * 8u + (c4 & 1u) * 4u;
+    [[unroll]] for (uint s = 0u; s < T; ++s) {
+      const uint q = gl_GlobalInvocationID.y * T + s;
+      if (q < p.k4) {
+        const uint k = q * 4u;
+        vec4 t[4];
+        [[unroll]] for (uint i = 0u; i < 4u; ++i) {
+          t[i] = vec4(0.0);
+          // The square's first row is valid and row0 + r, ld are multiples of 4: the texel stays in row k + i.
+          if (r < p.rows && k + i < p.k) t[i] = texelFetch(src, int((k + i) * ld4 + col));
+        }
+        [[unroll]] for (uint j = 0u; j < 4u; ++j) {
+          // Rows past `rows` inside a partly valid square read the next elements of their k row: zero them.
+          const vec4 v = vec4(t[0][j], t[1][j], t[2][j], t[3][j]);
+          imageStore(packed, int(lane0 + q * 8u + j), r + j < p.rows ? v : vec4(0.0));
+        }
+      }
     }
   }
 }

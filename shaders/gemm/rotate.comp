@@ -6,7 +6,8 @@
 // C = act(alpha * A B + beta * C + bias) for CPU devices (lavapipe): the subgroup-rotation kernel of
 // research/lavapipe-perf.md section 8. Needs subgroups of exactly 8 lanes (the host requests that size).
 // One subgroup owns 8*TM rows and one workgroup column of 8*C8 columns of C; lane l holds rows 8i + l.
-// Operands come packed by gemm/pack ([blocks][k4][8][4], zero padded): A as rows of A, B as rows of B^T.
+// Operands come packed by gemm/pack ([blocks][k4][8][4], zero padded): A as rows of A, B as rows of B^T,
+// or, where k is contiguous in storage and K needs no padding, unpacked (A_ROWS, B_ROWS below).
 // B values reach the other lanes by constant rotations, so
 //   acc[i][c][r] = C[row 8i + l][col 8c + ((l + r) & 7)].
 // No shared memory, no barriers, no SSBO loads in the loop; the epilogue is fused into the store.
@@ -17,6 +18,11 @@ layout(local_size_x_id = 0) in;          // a multiple of 8
 layout(constant_id = 1) const uint TM = 2;   // 8-row groups per subgroup
 layout(constant_id = 2) const uint C8 = 2;   // 8-column groups per workgroup column (TN = 8*C8)
 layout(constant_id = 3) const uint KU = 16;  // k unroll, a multiple of 4
+// A_ROWS / B_ROWS: the operand is not packed but read as stored, k contiguous (rows of A; rows of B^T,
+// i.e. B stored N x K), a_ld4 / b_ld4 texels per row, K = 4 * k4. Lane l reads its own row; rows past
+// the chunk's end repeat the last valid one (their results are not stored).
+layout(constant_id = 4) const bool A_ROWS = false;
+layout(constant_id = 5) const bool B_ROWS = false;
 // Read as image buffers: llvmpipe inlines imageLoad, while texelFetch is a call that makes LLVM spill
 // the accumulators around it (research/lavapipe-perf.md: 90.5 vs 87.5 GFLOP/s).
 layout(binding = 0, rgba32f) uniform readonly imageBuffer a_packed;
@@ -34,6 +40,8 @@ layout(push_constant) uniform Push {
   float beta;
   uint act;
   uint has_bias;
+  uint a_ld4;  // A_ROWS: texels per row of A
+  uint b_ld4;  // B_ROWS: texels per row of B^T
 } p;
 
 const uint Q = KU / 4;
@@ -49,17 +57,25 @@ void main() {
     [[unroll]] for (uint c = 0; c < C8; ++c)
       [[unroll]] for (uint r = 0; r < 8; ++r) acc[i][c][r] = 0.0;
 
-  const uint a_base = sb * TM * p.k4 * 8u + l;
-  const uint b_base = cb * C8 * p.k4 * 8u + l;
+  // Texel of k = 0 for each of the lane's rows of A and of B^T, and the texel step per 4 k.
+  uint a_row[TM];
+  [[unroll]] for (uint i = 0; i < TM; ++i)
+    a_row[i] = A_ROWS ? (p.row0 + min(sb * 8u * TM + 8u * i + l, p.rows - 1u)) * p.a_ld4
+                      : (sb * TM + i) * p.k4 * 8u + l;
+  uint b_row[C8];
+  [[unroll]] for (uint c = 0; c < C8; ++c)
+    b_row[c] = B_ROWS ? (p.col0 + min((cb * C8 + c) * 8u + l, p.cols - 1u)) * p.b_ld4
+                      : (cb * C8 + c) * p.k4 * 8u + l;
+  const uint a_step = A_ROWS ? 1u : 8u, b_step = B_ROWS ? 1u : 8u;
   for (uint k = 0; k < p.k4; k += Q) {
     vec4 a[TM][Q];
     vec4 b[C8][Q];
     [[unroll]] for (uint i = 0; i < TM; ++i)
       [[unroll]] for (uint q = 0; q < Q; ++q)
-        a[i][q] = imageLoad(a_packed, int(a_base + (i * p.k4 + k + q) * 8u));
+        a[i][q] = imageLoad(a_packed, int(a_row[i] + (k + q) * a_step));
     [[unroll]] for (uint c = 0; c < C8; ++c)
       [[unroll]] for (uint q = 0; q < Q; ++q)
-        b[c][q] = imageLoad(b_packed, int(b_base + (c * p.k4 + k + q) * 8u));
+        b[c][q] = imageLoad(b_packed, int(b_row[c] + (k + q) * b_step));
     [[unroll]] for (uint kk = 0; kk < KU; ++kk)
       [[unroll]] for (uint c = 0; c < C8; ++c)
         [[unroll]] for (uint r = 0; r < 8; ++r) {
