@@ -1,6 +1,7 @@
 // Memory: tensors are suballocated from shared blocks; released dedicated blocks are cached and reused
 // (within the slack, under the byte cap, trimmed on request); the mapped (CPU/UMA) and the staging path
-// both round-trip data; oversize buffers are refused with a clear error.
+// both round-trip data; oversize buffers are refused with a clear error; out of memory (forced by a
+// budget) drops the cache and retries, else names the call, the result and the size.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -182,6 +183,47 @@ TEST_F(MemoryTest, StagingPathRoundTrips) {
   Tensor t = Tensor::empty(*engine, {4}, DType::f32, "s");
   EXPECT_EQ(t.buffer()->mapped(), nullptr) << "forced staging: tensors must not be mapped";
   round_trip(*engine);
+}
+
+// Out of device memory, forced by MemoryOptions::budget_bytes: the allocator first frees its cached
+// dedicated blocks and retries (which succeeds here), and where that cannot help the error names the
+// call, the VkResult, the size and the tensor; the allocator keeps working afterwards.
+TEST_F(MemoryTest, OutOfMemoryFreesTheCacheRetriesAndIsReported) {
+  vk::ContextOptions o;
+  o.memory.block_size = 1 << 20;  // tensors over 512 KiB get dedicated blocks
+  o.memory.budget_bytes = 6 << 20;
+  auto engine = TestDevice::get().make_context(o);
+  auto& mem = engine->memory();
+  constexpr int64_t kMiB = (1 << 20) / 4;  // floats per MiB
+  { Tensor cached = Tensor::empty(*engine, {3 * kMiB}, DType::f32, "cached"); }
+  ASSERT_EQ(mem.stats().cached_bytes, uint64_t(3 << 20));
+  // 3 MiB cached + 5 MiB fresh pass the 6 MiB budget: the cache goes, the retry succeeds.
+  Tensor big = Tensor::empty(*engine, {5 * kMiB}, DType::f32, "big");
+  const vk::MemoryStats s = mem.stats();
+  EXPECT_EQ(s.cached_bytes, 0u);
+  EXPECT_EQ(s.cache_evictions, 1u);
+  EXPECT_EQ(s.reserved_bytes, uint64_t(5 << 20));
+  // 5 MiB live + 2 MiB: nothing to free, so the allocation fails, reported as out of device memory.
+  try {
+    Tensor more = Tensor::empty(*engine, {2 * kMiB}, DType::f32, "more");
+    FAIL() << "expected an out-of-memory error";
+  } catch (const vk::VulkanError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(e.out_of_device_memory()) << m;
+    EXPECT_NE(m.find("vkAllocateMemory"), std::string::npos) << m;
+    EXPECT_NE(m.find("VK_ERROR_OUT_OF_DEVICE_MEMORY"), std::string::npos) << m;
+    EXPECT_NE(m.find("2.0 MiB"), std::string::npos) << m;
+    EXPECT_NE(m.find("'more'"), std::string::npos) << m;
+    EXPECT_NE(m.find("budget"), std::string::npos) << m;
+  }
+  EXPECT_EQ(mem.stats().live_allocations, 1u) << "the failed tensor left nothing behind";
+  // Released, the big tensor's block is cached; the next allocation drops it again and data round-trips.
+  big = Tensor();
+  ASSERT_EQ(mem.stats().cached_bytes, uint64_t(5 << 20));
+  const auto v = random_vector(size_t(2 * kMiB), 8);
+  Tensor after = Tensor::from(*engine, {2 * kMiB}, v, "after");
+  EXPECT_EQ(after.download<float>(), v);
+  EXPECT_EQ(mem.stats().cache_evictions, 2u);
 }
 
 TEST_F(MemoryTest, OversizeBufferIsRefused) {

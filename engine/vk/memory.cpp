@@ -78,12 +78,22 @@ VkDeviceMemory MemoryAllocator::allocate_memory(uint32_t type, VkDeviceSize size
   ai.allocationSize = size;
   ai.memoryTypeIndex = type;
   VkDeviceMemory memory = VK_NULL_HANDLE;
-  VkResult r = vkAllocateMemory(device_, &ai, nullptr, &memory);
+  auto over_budget = [&] {
+    return options_.budget_bytes && stats_.reserved_bytes + size > options_.budget_bytes;
+  };
+  auto try_allocate = [&] {
+    return over_budget() ? VK_ERROR_OUT_OF_DEVICE_MEMORY : vkAllocateMemory(device_, &ai, nullptr, &memory);
+  };
+  VkResult r = try_allocate();
   if ((r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY) && stats_.cached_bytes > 0) {
     evict_cached(0);  // memory pressure: the cached blocks go first
-    r = vkAllocateMemory(device_, &ai, nullptr, &memory);
+    r = try_allocate();
   }
-  check(r, "vkAllocateMemory", "allocating a " + mib(size) + " block for " + what);
+  std::string context = "allocating a " + mib(size) + " block for " + what;
+  if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY && over_budget())
+    context += " (over MemoryOptions::budget_bytes: " + mib(stats_.reserved_bytes) + " of " +
+               mib(options_.budget_bytes) + " held)";
+  check(r, "vkAllocateMemory", context);
   return memory;
 }
 

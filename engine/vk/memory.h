@@ -32,6 +32,10 @@ struct MemoryOptions {
   VkDeviceSize dedicated_cache_bytes = VkDeviceSize(256) << 20;
   // A cached block of S bytes serves a request of R bytes when R <= S <= R + R * slack / 100.
   uint32_t dedicated_reuse_slack_percent = 25;
+  // Most bytes of VkDeviceMemory held at once, cached blocks included (0: no limit). A block that would
+  // pass it fails as vkAllocateMemory's VK_ERROR_OUT_OF_DEVICE_MEMORY, after the same cache drop and
+  // retry, so a shared machine's share can be capped (and the out-of-memory path tested).
+  VkDeviceSize budget_bytes = 0;
 };
 
 struct Allocation {
