@@ -134,8 +134,10 @@ TEST_F(ProfilerTest, DispatchTimesSumToTheRegionsWallTime) {
 
   // The last attempt's events: one per dispatch, named, in order, without overlap.
   const auto events = engine->profiler()->events();
-  const size_t per_step = ops::gemm_kernel_name(*engine) == "rotate" ? 5 : 3;  // + 2 packs on CPU devices
-  ASSERT_EQ(events.size(), per_step * steps);
+  // Per step gemm, softmax and sum; on CPU devices also a pack of B on the nn steps (A, and B stored
+  // N x K, are read unpacked at K = 512).
+  const size_t packs = ops::gemm_kernel_name(*engine) == "rotate" ? steps / 2 : 0;
+  ASSERT_EQ(events.size(), 3 * steps + packs);
   for (size_t i = 0; i < events.size(); ++i) {
     EXPECT_FALSE(events[i].name.empty());
     EXPECT_GE(events[i].end_ns, events[i].begin_ns);
