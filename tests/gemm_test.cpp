@@ -239,10 +239,10 @@ TEST_F(Gemm, ChunkedPackingAndSplitGrids) {
 }
 
 // Where K is a multiple of the rotation kernel's k-unroll (16), an operand stored with k contiguous (A,
-// or B stored N x K) is read unpacked: odd M and N (partial 8-row blocks), every transpose, row and
-// column chunks starting past 0 (rows past a chunk's end repeat its last row), alpha, beta and a bias;
-// the profile shows which operands were packed (a k-strided one still is, by the transposing path
-// where its leading dimension is a multiple of 4: 44 and 36).
+// or B stored N x K) and re-read by at most kUnpackedMaxReuse columns (rows) is read unpacked: odd M and N
+// (partial 8-row blocks), every transpose, row and column chunks starting past 0 (rows past a chunk's end
+// repeat its last row), alpha, beta and a bias; the profile shows which operands were packed (a k-strided one
+// still is, by the transposing path where its leading dimension is a multiple of 4: 44 and 36).
 TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
   vk::ContextOptions o;
   o.kernels = vk::KernelTarget::cpu;
@@ -255,8 +255,11 @@ TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
   };
   uint32_t seed = 700;
   // 16-row blocks of K = 32 are 2 KiB: 4 KiB chunks split 75 x 50 into 3 row and 2 column chunks.
-  for (const Shape3& s : {Shape3{37, 29, 48, 0}, Shape3{44, 36, 48, 0}, Shape3{1, 1, 16, 0},
-                          Shape3{75, 50, 32, 4096}, Shape3{76, 52, 32, 4096}})
+  // 8 x 800 and 800 x 8: one operand re-read by more than kUnpackedMaxReuse tiles stays packed.
+  static_assert(ops::kUnpackedMaxReuse < 800);
+  for (const Shape3& s :
+       {Shape3{37, 29, 48, 0}, Shape3{44, 36, 48, 0}, Shape3{1, 1, 16, 0}, Shape3{8, 800, 16, 0},
+        Shape3{800, 8, 16, 0}, Shape3{75, 50, 32, 4096}, Shape3{76, 52, 32, 4096}})
     for (int t = 0; t < 4; ++t) {
       Case c{s.m, s.n, s.k};
       c.trans_a = t & 1;
@@ -270,8 +273,10 @@ TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
       check_case(*ctx, c, seed++);
       uint64_t packs = 0;
       for (const vk::ProfiledDispatch& d : ctx->profiler()->events()) packs += d.name == "gemm_pack";
-      // Packed operands: A^T and B (k strided); chunked runs pack them once per chunk.
-      const uint64_t packed_operands = uint64_t(c.trans_a) + uint64_t(!c.trans_b);
+      // Packed operands: A^T and B (k strided), and A or B^T re-read by more than kUnpackedMaxReuse
+      // columns or rows; chunked runs pack them once per chunk.
+      const uint64_t packed_operands = uint64_t(c.trans_a || c.n > ops::kUnpackedMaxReuse) +
+                                       uint64_t(!c.trans_b || c.m > ops::kUnpackedMaxReuse);
       if (s.max_packed_bytes == 0)
         EXPECT_EQ(packs, packed_operands) << describe(c);
       else

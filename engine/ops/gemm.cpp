@@ -137,12 +137,14 @@ void pack(vk::Recorder& rec, const Tensor& src, bool k_contiguous, uint32_t row0
                 4.0 * (double(rows) * k + double(packed.numel()))});
 }
 
-// Whether the rotation kernel can read a k-contiguous operand (rows of A, or rows of B^T stored N x K)
+// Whether the rotation kernel reads a k-contiguous operand (rows of A, or rows of B^T stored N x K)
 // straight from its storage instead of a packed copy: rgba32f texels of k = 4q..4q+3 per row, no K
-// padding (K a multiple of the k-unroll), so packing adds nothing. With the k-unroll of 16 each lane
-// reads one whole 64-byte line of its row per step, the same lines per fetch as the packed layout.
-bool reads_unpacked(const Tensor& x, bool k_contiguous, const Dims& d, const RotateTile& t) {
-  return k_contiguous && d.k % t.ku == 0 && x.offset() % 16 == 0 &&
+// padding (K a multiple of the k-unroll). With the k-unroll of 16 each lane reads one whole 64-byte
+// line of its row per step, but 8 lines per fetch instead of 2 (and rows 4 KiB apart share cache
+// sets), so the kernel is ~5% slower: only where `reuse` (how many columns of C, or rows, re-read the
+// operand) is small enough that packing costs more.
+bool reads_unpacked(const Tensor& x, bool k_contiguous, uint32_t reuse, const Dims& d, const RotateTile& t) {
+  return k_contiguous && reuse <= kUnpackedMaxReuse && d.k % t.ku == 0 && x.offset() % 16 == 0 &&
          uint64_t(x.numel()) / 4 <= x.context().caps().max_texel_buffer_elements;
 }
 
@@ -152,7 +154,7 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
   vk::Context& ctx = c.context();
   const vk::DeviceCaps& caps = ctx.caps();
   const uint32_t k4 = round_up(d.k, t.ku) / 4;
-  const bool b_rows = reads_unpacked(b, o.trans_b, d, t);
+  const bool b_rows = reads_unpacked(b, o.trans_b, d.m, d, t);
   const uint32_t row_unit = kLanes * t.tm, col_unit = kLanes * t.c8;
   // Each packed chunk must fit one storage-buffer binding (written by the pack shader) and one texel view.
   uint64_t limit =
@@ -383,7 +385,7 @@ void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, 
                                    const Tensor& ap) {
         pack(r, a, !o.trans_a, row0, rows, d.k, o.trans_a ? d.m : d.k, k4, ap);
       };
-      return gemm_rotate(rec, pack_a, b, c, o, d, t, reads_unpacked(a, !o.trans_a, d, t) ? &a : nullptr);
+      return gemm_rotate(rec, pack_a, b, c, o, d, t, reads_unpacked(a, !o.trans_a, d.n, d, t) ? &a : nullptr);
     }
   }
   // Per k-step of 16: the step itself and the staging loops over the 64x16 tiles of A and B.

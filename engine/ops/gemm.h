@@ -8,7 +8,8 @@
 //    and multiplied by the subgroup-rotation kernel shaders/gemm/rotate (needs 8-lane subgroups; the
 //    required subgroup size is requested where the device allows it, otherwise the GPU kernel is used).
 //    Where K is a multiple of 16, an operand stored with k contiguous (A, or B stored N x K) is read
-//    as stored instead (no packing: the kernel's fetches touch the same cache lines either way).
+//    as stored instead when few tiles re-read it (kUnpackedMaxReuse): the kernel runs ~5% slower on
+//    unpacked rows, which pays where packing costs more than that.
 //    Problems too small for packing to pay off take shaders/gemm/direct instead: one dispatch straight
 //    from the unpacked operands (direct_vec4 where both operands can be read 4 floats at a time), up
 //    to the crossovers measured on lavapipe (kDirectGemmMaxFlops, kDirectVec4GemmMaxFlops).
@@ -46,6 +47,10 @@ struct GemmOptions {
 // 8.2e6 is even; 128^3 = 4.2e6 takes 0.40 ms direct vs 0.7 ms packed).
 inline constexpr double kDirectGemmMaxFlops = 1.5e6;
 inline constexpr double kDirectVec4GemmMaxFlops = 6e6;
+// The rotation kernel reads a k-contiguous A unpacked when N <= this (B stored N x K when M <= this).
+// Measured on lavapipe, M = K = 1024: unpacked A wins at N = 256 (wall 60-68 vs 53-60 GFLOP/s) and
+// 512 (65-68 vs 63-65), ties at N = 1024 (65-69 vs 65-68); packing wins at K = 2048 (70-72 vs 72-74).
+inline constexpr int64_t kUnpackedMaxReuse = 768;
 
 // Which kernel gemm() uses on this context ("rotate" or "tiled"), for benchmarks and reports.
 std::string gemm_kernel_name(vk::Context& ctx);
