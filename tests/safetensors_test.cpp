@@ -103,8 +103,10 @@ TEST(Safetensors, RejectsCorruptInput) {
                   "outside the 4 data bytes");
   expect_rejected(header_of(R"({"a": {"dtype": "F32", "shape": [3], "data_offsets": [0, 8]}})") + "abcdefgh",
                   "needs 12");
-  expect_rejected(header_of(R"({"a": {"dtype": "F64", "shape": [1], "data_offsets": [0, 8]}})") + "abcdefgh",
-                  "is not one of F32");
+  expect_rejected(header_of(R"({"a": {"dtype": "F8_E4M3", "shape": [1], "data_offsets": [0, 1]}})") + "a",
+                  "dtype \"F8_E4M3\" is not one of F64, F32, F16, BF16, I64");
+  expect_rejected(header_of(R"({"a": {"dtype": "I64", "shape": [2], "data_offsets": [0, 8]}})") + "abcdefgh",
+                  "needs 16");
   expect_rejected(header_of(R"({"a": {"dtype": "F32", "shape": [1], "data_offsets": [0, 4]},)"
                             R"( "b": {"dtype": "F32", "shape": [1], "data_offsets": [2, 6]}})") +
                       "abcdef",
@@ -197,13 +199,15 @@ TEST_F(Checkpoint, RoundTripsParametersStateAndStep) {
   EXPECT_EQ(arena_o.values().download<float>(), std::vector<float>(size_t(arena_o.padded_numel()), 0.0f));
   nn::SafeTensorsFile g = f;
   for (nn::SafeTensor& t : g.tensors)
-    if (t.name == "b") t.dtype = DType::i32;
+    if (t.name == "b") t.dtype = nn::StoredType::i32;
   nn::save_safetensors(path, g);
   try {
     nn::load_checkpoint(path, arena_b, &opt_b);
     ADD_FAILURE() << "loaded an I32 parameter";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("tensor 'b' is I32, expected F32"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tensor 'b' (I32 5): expected a floating-point dtype"),
+              std::string::npos)
+        << e.what();
   }
   // The optimizer kind must match.
   nn::save_checkpoint(path, arena_a, &opt_a, {42, {}});

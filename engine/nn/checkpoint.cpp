@@ -1,11 +1,13 @@
 #include "engine/nn/checkpoint.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "engine/nn/safetensors.h"
+#include "engine/nn/safetensors_values.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::nn {
@@ -23,16 +25,16 @@ void add_views(SafeTensorsFile& f, const ParameterArena& arena, const Tensor& fl
     f.add(state.empty() ? p->name : state_name(state, *p), DType::f32, p->shape, all.data() + p->offset);
 }
 
-const SafeTensor& require_tensor(const SafeTensorsFile& f, const std::string& path, const std::string& name,
-                                 const Shape& shape) {
+// The tensor's values as F32 (safetensors_values.h: F16 / BF16 / F64 converted; integers only for
+// buffers, exactly, so a PyTorch export's I64 num_batches_tracked loads).
+std::vector<float> require_tensor(const SafeTensorsFile& f, const std::string& path, const std::string& name,
+                                  const Shape& shape, IntegerToF32 integers) {
   const SafeTensor* t = f.find(name);
   if (!t) throw Error(path + ": checkpoint has no tensor '" + name + "'");
-  if (t->dtype != DType::f32)
-    throw Error(path + ": tensor '" + name + "' is " + safetensors_dtype_name(t->dtype) + ", expected F32");
   if (t->shape != shape)
     throw Error(path + ": tensor '" + name + "' has shape " + shape_string(t->shape) +
                 ", the model expects " + shape_string(shape));
-  return *t;
+  return read_f32(*t, path, integers);
 }
 
 void add_buffers(SafeTensorsFile& f, const ParameterArena& arena) {
@@ -44,8 +46,8 @@ std::vector<float> gather_buffers(const SafeTensorsFile& f, const std::string& p
                                   const ParameterArena& arena) {
   std::vector<float> flat(size_t(arena.buffer_padded_numel()), 0.0f);
   for (const Buffer* b : arena.buffers()) {
-    const SafeTensor& t = require_tensor(f, path, b->name, b->shape);
-    std::memcpy(flat.data() + b->offset, t.data.data(), t.data.size());
+    const std::vector<float> v = require_tensor(f, path, b->name, b->shape, IntegerToF32::exact);
+    std::copy(v.begin(), v.end(), flat.begin() + b->offset);
   }
   return flat;
 }
@@ -55,8 +57,9 @@ std::vector<float> gather(const SafeTensorsFile& f, const std::string& path, con
                           const std::string& state) {
   std::vector<float> flat(size_t(arena.padded_numel()), 0.0f);
   for (const Parameter* p : arena.parameters()) {
-    const SafeTensor& t = require_tensor(f, path, state.empty() ? p->name : state_name(state, *p), p->shape);
-    std::memcpy(flat.data() + p->offset, t.data.data(), t.data.size());
+    const std::vector<float> v = require_tensor(f, path, state.empty() ? p->name : state_name(state, *p),
+                                                p->shape, IntegerToF32::refuse);
+    std::copy(v.begin(), v.end(), flat.begin() + p->offset);
   }
   return flat;
 }

@@ -25,7 +25,9 @@ void save_checkpoint(const std::string& path, const ParameterArena& arena, const
                      const CheckpointInfo& info);
 
 // Loads into the materialised arena (and optimizer), then touch()es it. Every parameter and buffer must be
-// present with dtype F32 and its shape; with an optimizer, the kind and every state tensor must match too.
+// present with its shape and a dtype that converts to F32 (safetensors_values.h: F32, F16, BF16, F64;
+// buffers also integers held exactly, e.g. PyTorch's I64 num_batches_tracked); with an optimizer, the kind
+// and every state tensor must match too.
 // Throws Error naming the file, the tensor and the rule; nothing is uploaded unless the whole file checks
 // out.
 CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, Optimizer* optimizer);

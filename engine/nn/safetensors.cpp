@@ -27,23 +27,29 @@ constexpr uint64_t kMaxHeader = 100ull << 20;  // the reference implementation's
   throw Error(source + ": not a valid safetensors file: " + rule);
 }
 
-bool parse_dtype(const std::string& s, DType& out) {
-  if (s == "F32")
-    out = DType::f32;
-  else if (s == "F16")
-    out = DType::f16;
-  else if (s == "I32")
-    out = DType::i32;
-  else if (s == "U32")
-    out = DType::u32;
-  else
-    return false;
-  return true;
+constexpr StoredType kStoredTypes[] = {StoredType::f64,    StoredType::f32, StoredType::f16, StoredType::bf16,
+                                       StoredType::i64,    StoredType::i32, StoredType::i16, StoredType::i8,
+                                       StoredType::u64,    StoredType::u32, StoredType::u16, StoredType::u8,
+                                       StoredType::boolean};
+
+bool parse_dtype(const std::string& s, StoredType& out) {
+  for (StoredType t : kStoredTypes)
+    if (s == safetensors_dtype_name(t)) {
+      out = t;
+      return true;
+    }
+  return false;
+}
+
+std::string dtype_list() {
+  std::string out;
+  for (StoredType t : kStoredTypes) out += std::string(out.empty() ? "" : ", ") + safetensors_dtype_name(t);
+  return out;
 }
 
 struct Entry {
   std::string name;
-  DType dtype;
+  StoredType dtype;
   Shape shape;
   uint64_t begin, end;
 };
@@ -54,9 +60,10 @@ Entry parse_entry(const std::string& source, const std::string& name, const nloh
   if (!v.is_object()) fail(source, where + "the header entry is not an object");
   for (const char* key : {"dtype", "shape", "data_offsets"})
     if (!v.contains(key)) fail(source, where + "missing \"" + key + "\"");
-  Entry e{name, DType::f32, {}, 0, 0};
+  Entry e{name, StoredType::f32, {}, 0, 0};
   if (!v["dtype"].is_string() || !parse_dtype(v["dtype"].get<std::string>(), e.dtype))
-    fail(source, where + "dtype " + v["dtype"].dump() + " is not one of F32, F16, I32, U32");
+    fail(source, where + "dtype " + v["dtype"].dump() + " is not one of " + dtype_list() +
+                     " (F8 types are not supported)");
   if (!v["shape"].is_array()) fail(source, where + "\"shape\" is not an array");
   uint64_t numel = 1;
   for (const auto& d : v["shape"]) {
@@ -76,27 +83,82 @@ Entry parse_entry(const std::string& source, const std::string& name, const nloh
   if (e.begin > e.end || e.end > data_size)
     fail(source, where + "data_offsets [" + std::to_string(e.begin) + ", " + std::to_string(e.end) +
                      "] are outside the " + std::to_string(data_size) + " data bytes");
-  if (e.end - e.begin != numel * dtype_size(e.dtype))
+  if (e.end - e.begin != numel * stored_type_size(e.dtype))
     fail(source, where + "data_offsets cover " + std::to_string(e.end - e.begin) + " bytes, but shape " +
                      v["shape"].dump() + " of " + v["dtype"].get<std::string>() + " needs " +
-                     std::to_string(numel * dtype_size(e.dtype)));
+                     std::to_string(numel * stored_type_size(e.dtype)));
   return e;
 }
 
 }  // namespace
 
-const char* safetensors_dtype_name(DType t) {
+size_t stored_type_size(StoredType t) {
   switch (t) {
-    case DType::f32:
+    case StoredType::f64:
+    case StoredType::i64:
+    case StoredType::u64:
+      return 8;
+    case StoredType::f32:
+    case StoredType::i32:
+    case StoredType::u32:
+      return 4;
+    case StoredType::f16:
+    case StoredType::bf16:
+    case StoredType::i16:
+    case StoredType::u16:
+      return 2;
+    case StoredType::i8:
+    case StoredType::u8:
+    case StoredType::boolean:
+      return 1;
+  }
+  throw Error("safetensors: unknown stored type");
+}
+
+const char* safetensors_dtype_name(StoredType t) {
+  switch (t) {
+    case StoredType::f64:
+      return "F64";
+    case StoredType::f32:
       return "F32";
-    case DType::f16:
+    case StoredType::f16:
       return "F16";
-    case DType::i32:
+    case StoredType::bf16:
+      return "BF16";
+    case StoredType::i64:
+      return "I64";
+    case StoredType::i32:
       return "I32";
-    case DType::u32:
+    case StoredType::i16:
+      return "I16";
+    case StoredType::i8:
+      return "I8";
+    case StoredType::u64:
+      return "U64";
+    case StoredType::u32:
       return "U32";
+    case StoredType::u16:
+      return "U16";
+    case StoredType::u8:
+      return "U8";
+    case StoredType::boolean:
+      return "BOOL";
   }
   return "?";
+}
+
+StoredType stored_type_of(DType t) {
+  switch (t) {
+    case DType::f32:
+      return StoredType::f32;
+    case DType::f16:
+      return StoredType::f16;
+    case DType::i32:
+      return StoredType::i32;
+    case DType::u32:
+      return StoredType::u32;
+  }
+  throw Error("safetensors: unknown engine dtype");
 }
 
 const SafeTensor* SafeTensorsFile::find(const std::string& name) const {
@@ -105,9 +167,9 @@ const SafeTensor* SafeTensorsFile::find(const std::string& name) const {
   return nullptr;
 }
 
-void SafeTensorsFile::add(std::string name, DType dtype, Shape shape, const void* data) {
+void SafeTensorsFile::add(std::string name, StoredType dtype, Shape shape, const void* data) {
   SafeTensor t{std::move(name), dtype, std::move(shape), {}};
-  t.data.resize(size_t(shape_numel(t.shape)) * dtype_size(dtype));
+  t.data.resize(size_t(shape_numel(t.shape)) * stored_type_size(dtype));
   if (!t.data.empty()) std::memcpy(t.data.data(), data, t.data.size());
   tensors.push_back(std::move(t));
 }
@@ -119,7 +181,7 @@ std::string encode_safetensors(const SafeTensorsFile& file) {
   for (const SafeTensor& t : file.tensors) {
     if (t.name.empty() || t.name == "__metadata__" || !names.insert(t.name).second)
       throw Error("safetensors: tensor name '" + t.name + "' is empty, reserved or repeated");
-    if (t.data.size() != size_t(shape_numel(t.shape)) * dtype_size(t.dtype))
+    if (t.data.size() != size_t(shape_numel(t.shape)) * stored_type_size(t.dtype))
       throw Error("safetensors: tensor '" + t.name + "' has " + std::to_string(t.data.size()) +
                   " bytes for shape " + shape_string(t.shape));
     header[t.name] = {{"dtype", safetensors_dtype_name(t.dtype)},

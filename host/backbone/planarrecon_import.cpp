@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "engine/nn/safetensors.h"
+#include "engine/nn/safetensors_values.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::backbone {
@@ -14,13 +15,10 @@ void import_planarrecon_weights(const std::string& path, MnasFpn& net) {
   auto get = [&](const std::string& name, const Shape& shape) {
     const nn::SafeTensor* t = file.find(prefix + name);
     if (!t) throw Error(path + ": tensor '" + prefix + name + "' is missing (PlanarRecon backbone weights)");
-    if (t->dtype != DType::f32)
-      throw Error(path + ": tensor '" + prefix + name + "' is " + nn::safetensors_dtype_name(t->dtype) +
-                  ", expected F32");
     if (t->shape != shape)
       throw Error(path + ": tensor '" + prefix + name + "' is " + shape_string(t->shape) + ", expected " +
                   shape_string(shape));
-    return t->values<float>();
+    return nn::read_f32(*t, path);  // F32, or F16 / BF16 / F64 converted
   };
   struct Upload {
     Tensor target;
@@ -56,10 +54,11 @@ void import_planarrecon_weights(const std::string& path, MnasFpn& net) {
     uploads.push_back({bn.running_var().value, std::move(var)});
     float count = 0;
     if (const nn::SafeTensor* t = file.find(prefix + bn_name + ".num_batches_tracked")) {
-      if (shape_numel(t->shape) != 1 || (t->dtype != DType::f32 && t->dtype != DType::i32))
-        throw Error(path + ": tensor '" + t->name + "' must be one F32 or I32 value, got " +
+      if (shape_numel(t->shape) != 1)
+        throw Error(path + ": tensor '" + t->name + "' must hold one value, got " +
                     nn::safetensors_dtype_name(t->dtype) + " " + shape_string(t->shape));
-      count = t->dtype == DType::f32 ? t->values<float>()[0] : float(t->values<int32_t>()[0]);
+      // torch saves it as I64: any integer or float dtype, converted exactly.
+      count = nn::read_f32(*t, path, nn::IntegerToF32::exact)[0];
     }
     uploads.push_back({bn.num_batches_tracked().value, {count}});
   }
