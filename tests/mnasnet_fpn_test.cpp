@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -28,6 +29,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/optimizer.h"
 #include "engine/nn/safetensors.h"
+#include "engine/nn/safetensors_values.h"
 #include "engine/nn/tape.h"
 #include "engine/vk/recorder.h"
 #include "host/backbone/mnasnet_fpn.h"
@@ -398,9 +400,34 @@ TEST_F(MnasFpnTest, ImportsPlanarReconWeightsUnfolded) {
   nn::SafeTensorsFile file;
   std::map<std::string, std::vector<float>> torch;  // what the file holds, by name without the prefix
   uint32_t seed = 500;
+  // F32 but for three tensors in other dtypes torch exports: BF16 and F16 (values made exact in them
+  // first, so the import must reproduce them bit for bit) and F64.
   auto put = [&](const std::string& name, const Shape& shape, float lo, float hi) {
-    torch[name] = random_vector(size_t(shape_numel(shape)), seed++, lo, hi);
-    file.add("backbone2d." + name, DType::f32, shape, torch[name].data());
+    std::vector<float>& v = torch[name] = random_vector(size_t(shape_numel(shape)), seed++, lo, hi);
+    if (name == "conv0.0.weight") {
+      std::vector<uint16_t> bf16(v.size());
+      for (size_t i = 0; i < v.size(); ++i) {
+        bf16[i] = uint16_t(std::bit_cast<uint32_t>(v[i]) >> 16);
+        v[i] = std::bit_cast<float>(uint32_t(bf16[i]) << 16);
+      }
+      file.add("backbone2d." + name, nn::StoredType::bf16, shape, bf16.data());
+    } else if (name == "conv0.1.bias") {
+      std::vector<uint16_t> f16(v.size());
+      for (size_t i = 0; i < v.size(); ++i) {
+        v[i] = std::round(v[i] * 4096.0f) / 4096.0f;  // k 2^-12, |k| <= 2048: a normal half or zero
+        int e = 0;
+        const float m = std::frexp(std::fabs(v[i]), &e);  // |v| = m 2^e, m in [0.5, 1)
+        f16[i] =
+            v[i] == 0 ? 0 : uint16_t((v[i] < 0 ? 0x8000 : 0) | ((e + 14) << 10) | int((2 * m - 1) * 1024));
+        ASSERT_EQ(nn::f16_bits_to_float(f16[i]), v[i]);
+      }
+      file.add("backbone2d." + name, nn::StoredType::f16, shape, f16.data());
+    } else if (name == "conv0.1.running_mean") {
+      const std::vector<double> f64(v.begin(), v.end());
+      file.add("backbone2d." + name, nn::StoredType::f64, shape, f64.data());
+    } else {
+      file.add("backbone2d." + name, DType::f32, shape, v.data());
+    }
   };
   const auto layers = net.conv_layers();
   std::map<std::string, std::vector<double>> want_params;  // the module's layout, for the reference
@@ -433,8 +460,8 @@ TEST_F(MnasFpnTest, ImportsPlanarReconWeightsUnfolded) {
     }
     for (const auto& nm : names) want_params[nm] = d(torch[nm]);
   }
-  const int32_t tracked = 1234;
-  file.add("backbone2d.conv0.1.num_batches_tracked", DType::i32, {}, &tracked);
+  const int64_t tracked = 1234;  // torch's dtype for the counter
+  file.add("backbone2d.conv0.1.num_batches_tracked", nn::StoredType::i64, {}, &tracked);
   const std::string path =
       (std::filesystem::temp_directory_path() / "mnasnet_import_test.safetensors").string();
   nn::save_safetensors(path, file);
@@ -470,6 +497,20 @@ TEST_F(MnasFpnTest, ImportsPlanarReconWeightsUnfolded) {
     ADD_FAILURE() << "a wrongly shaped tensor was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("conv2.0.layers.7.weight"), std::string::npos) << e.what();
+  }
+  // A counter F32 cannot hold exactly.
+  broken = file;
+  const int64_t inexact = (int64_t(1) << 24) + 1;
+  broken.add("backbone2d.conv0.4.num_batches_tracked", nn::StoredType::i64, {}, &inexact);
+  nn::save_safetensors(path, broken);
+  try {
+    backbone::import_planarrecon_weights(path, net);
+    ADD_FAILURE() << "an inexact counter was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'backbone2d.conv0.4.num_batches_tracked' (I64 scalar): I64 value "
+                                         "16777217 at element 0 is not exactly representable in F32"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(download_params(net), params);  // nothing uploaded from a bad file
   std::filesystem::remove(path);

@@ -2,6 +2,7 @@
 // enforce on corrupt input, and checkpoints (engine/nn/checkpoint) of parameters + AdamW state.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -220,6 +221,73 @@ TEST_F(Checkpoint, RoundTripsParametersStateAndStep) {
               std::string::npos)
         << e.what();
   }
+  fs::remove_all(dir);
+}
+
+// A PyTorch-style export: a weight in F16, a running statistic in F64, the counter in I64 (torch's
+// num_batches_tracked). The checkpoint loads them converted; an inexact counter or an integer parameter is
+// refused, naming the file, the tensor and the rule, and nothing is uploaded.
+TEST_F(Checkpoint, LoadsForeignDtypesConverted) {
+  class Norm : public nn::Module {
+   public:
+    Norm() {
+      add_parameter("w", {3}, nn::Init::zeros());
+      add_buffer("running_var", {2}, 1.0f);
+      add_buffer("num_batches_tracked", {}, 0.0f);
+    }
+  } norm;
+  nn::ParameterArena& arena = norm.materialize(ctx(), 1);
+  const fs::path dir = fs::temp_directory_path() / ("uniplane_ckf_" + std::to_string(::getpid()));
+  const std::string path = (dir / "c.safetensors").string();
+  nn::save_checkpoint(path, arena, nullptr, {7, {}});
+  const nn::SafeTensorsFile saved = nn::load_safetensors(path);
+  auto with = [&](const std::string& name, nn::StoredType dtype, const std::string& bytes) {
+    nn::SafeTensorsFile f = saved;
+    for (nn::SafeTensor& t : f.tensors)
+      if (t.name == name) {
+        t.dtype = dtype;
+        t.data.assign(bytes.begin(), bytes.end());
+      }
+    nn::save_safetensors(path, f);
+  };
+  with("w", nn::StoredType::f16, std::string("\x00\x3c\x00\xc0\x01\x00", 6));  // 1, -2, 2^-24
+  nn::SafeTensorsFile f = nn::load_safetensors(path);
+  for (nn::SafeTensor& t : f.tensors) {
+    if (t.name == "running_var") {
+      t.dtype = nn::StoredType::f64;  // 0.5, 0.1 (rounds to 0.1f)
+      const std::string b("\x00\x00\x00\x00\x00\x00\xe0\x3f\x9a\x99\x99\x99\x99\x99\xb9\x3f", 16);
+      t.data.assign(b.begin(), b.end());
+    }
+    if (t.name == "num_batches_tracked") {
+      t.dtype = nn::StoredType::i64;  // 1234
+      const std::string b("\xd2\x04\x00\x00\x00\x00\x00\x00", 8);
+      t.data.assign(b.begin(), b.end());
+    }
+  }
+  nn::save_safetensors(path, f);
+  EXPECT_EQ(nn::load_checkpoint(path, arena, nullptr).step, 7);
+  EXPECT_EQ(arena.at("w").value.download<float>(), (std::vector<float>{1.0f, -2.0f, std::ldexp(1.0f, -24)}));
+  EXPECT_EQ(arena.buffer("running_var").value.download<float>(), (std::vector<float>{0.5f, 0.1f}));
+  EXPECT_EQ(arena.buffer("num_batches_tracked").value.download<float>(), std::vector<float>{1234.0f});
+
+  auto expect_refused = [&](const std::string& rule) {
+    const std::vector<float> values = arena.values().download<float>(),
+                             buffers = arena.buffer_values().download<float>();
+    try {
+      nn::load_checkpoint(path, arena, nullptr);
+      ADD_FAILURE() << "accepted; expected: " << rule;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": tensor " + rule), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(arena.values().download<float>(), values);
+    EXPECT_EQ(arena.buffer_values().download<float>(), buffers);
+  };
+  with("num_batches_tracked", nn::StoredType::i64, std::string("\x01\x00\x00\x01\x00\x00\x00\x00", 8));
+  expect_refused(
+      "'num_batches_tracked' (I64 scalar): I64 value 16777217 at element 0 is not exactly "
+      "representable in F32");
+  with("w", nn::StoredType::i32, std::string("\x01\x00\x00\x00\x02\x00\x00\x00\x03\x00\x00\x00", 12));
+  expect_refused("'w' (I32 3): expected a floating-point dtype");
   fs::remove_all(dir);
 }
 
