@@ -3,7 +3,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "engine/vk/error.h"
 
@@ -27,7 +26,7 @@ size_t count(const SafeTensor& t) {
   return t.data.size() / stored_type_size(t.dtype);
 }
 
-// Integer values widened to 128 bits of range: sign and magnitude, so U64 above INT64_MAX is handled.
+// An integer element as sign and magnitude, so every I64 and U64 value (up to 2^64 - 1) is held exactly.
 struct Integer {
   bool negative;
   uint64_t magnitude;
