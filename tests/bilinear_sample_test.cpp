@@ -74,9 +74,15 @@ std::vector<float> mixed_points(nn::Rng& rng, int64_t n, int64_t p, int64_t h, i
   return v;
 }
 
-const std::vector<ref::BilinearShape> kShapes = {{1, 1, 1, 1, 9, false},  {2, 5, 7, 3, 37, false},
-                                                 {3, 7, 4, 8, 29, true},  {1, 9, 11, 5, 61, true},
-                                                 {2, 3, 6, 4, 41, false}, {1, 2, 3, 13, 17, true}};
+const std::vector<ref::BilinearShape> kShapes = {{1, 1, 1, 1, 9, false},
+                                                 {2, 5, 7, 3, 37, false},
+                                                 {3, 7, 4, 8, 29, true},
+                                                 {1, 9, 11, 5, 61, true},
+                                                 {2, 3, 6, 4, 41, false},
+                                                 {1, 2, 3, 13, 17, true},
+                                                 // more quads than one invocation's group of 8
+                                                 {1, 3, 4, 37, 11, false},
+                                                 {1, 4, 3, 36, 9, true}};
 
 ops::BilinearSampleOptions options_of(const ref::BilinearShape& s) {
   return {s.border ? ops::SamplePadding::border : ops::SamplePadding::zeros};

@@ -23,7 +23,12 @@ constexpr VkFormat kFloat = VK_FORMAT_R32_SFLOAT;
 struct Push {
   uint32_t rows;  // samples N·P, or texels N·H·W
   uint32_t points, height, width, channels, quads, border;
+  uint32_t groups;  // ceil(quads / quad_group) for the shaders that group quads
 };
+
+// Quads of 4 channels per invocation in the forward and the image gather (spec constant): the footprint,
+// or the list walk, is shared by the group. 8 covers C <= 32 in one invocation.
+constexpr uint32_t kQuadGroup = 8;
 
 struct Shape {
   int64_t n, h, w, c, p;
@@ -63,6 +68,10 @@ Shape check_inputs(const Tensor& image, const Tensor& points) {
   return s;
 }
 
+uint32_t quad_group(const Shape& s) {
+  return std::min<uint32_t>(kQuadGroup, div_up(uint64_t(s.c), 4));
+}
+
 Push push_of(const Shape& s, uint64_t rows, const BilinearSampleOptions& o) {
   return {uint32_t(rows),
           uint32_t(s.p),
@@ -70,7 +79,8 @@ Push push_of(const Shape& s, uint64_t rows, const BilinearSampleOptions& o) {
           uint32_t(s.w),
           uint32_t(s.c),
           div_up(uint64_t(s.c), 4),
-          o.padding == SamplePadding::border ? 1u : 0u};
+          o.padding == SamplePadding::border ? 1u : 0u,
+          div_up(div_up(uint64_t(s.c), 4), quad_group(s))};
 }
 
 VkFormat rows_format(const Shape& s) {
@@ -126,12 +136,13 @@ void image_gradient(vk::Recorder& rec, const Tensor& points, const Tensor& grad_
                                                                    .set(0, kLocal1D)
                                                                    .set_bool(1, vec4)
                                                                    .set_bool(2, dimage.accumulate)
-                                                                   .set(3, max_samples_per_cell(ctx.caps())));
+                                                                   .set(3, max_samples_per_cell(ctx.caps()))
+                                                                   .set(4, quad_group(s)));
   // Each sample is revisited by its 4 texels: weight (3 flops) and a multiply-add per channel.
   rec.dispatch(gather,
                {grad_out.arg(rows_format(s)), offsets.arg(VK_FORMAT_R32_UINT), list.arg(VK_FORMAT_R32_UINT),
                 entry_frac.arg(kFloat), dimage.tensor.arg()},
-               gp, grid_1d(uint64_t(texels) * gp.quads),
+               gp, grid_1d(uint64_t(texels) * gp.groups),
                {"bilinear_gather_grad_image", shape, 4.0 * samples * (3.0 + 2.0 * s.c),
                 4.0 * double(texels) * s.c * (dimage.accumulate ? 2 : 1) + 4.0 * double(samples) * s.c +
                     12.0 * samples + 8.0 * cells});
@@ -160,16 +171,18 @@ void bilinear_sample(vk::Recorder& rec, const Tensor& image, const Tensor& point
   vk::Context& ctx = image.context();
   const bool vec4 = s.c % 4 == 0;
   const Push push = push_of(s, uint64_t(samples), options);
-  const auto& pipe = ctx.pipelines().get(
-      "bilinear_sample/forward",
-      vk::SpecConstants().set(0, kLocal1D).set_bool(1, vec4).set_bool(2, valid.defined()));
+  const auto& pipe = ctx.pipelines().get("bilinear_sample/forward", vk::SpecConstants()
+                                                                        .set(0, kLocal1D)
+                                                                        .set_bool(1, vec4)
+                                                                        .set_bool(2, valid.defined())
+                                                                        .set(3, quad_group(s)));
   // Per sample: the footprint (~10 flops per quad) and 4 multiply-adds per channel. Bytes: the image once,
   // the points, the outputs.
   rec.dispatch(
       pipe,
       {image.arg(rows_format(s)), points.arg(kVec2), out.arg(), valid.defined() ? valid.arg() : out.arg()},
-      push, grid_1d(uint64_t(samples) * push.quads),
-      {kOp, shape_text(s), double(samples) * (10.0 * push.quads + 8.0 * s.c),
+      push, grid_1d(uint64_t(samples) * push.groups),
+      {kOp, shape_text(s), double(samples) * (10.0 * push.groups + 8.0 * s.c),
        double(image.bytes()) + 8.0 * samples + 4.0 * samples * s.c + (valid.defined() ? 4.0 * samples : 0)});
 }
 
@@ -195,9 +208,11 @@ void bilinear_sample_backward(vk::Recorder& rec, const Tensor& image, const Tens
   if (!dp.tensor.defined() || samples == 0) return;
   vk::Context& ctx = image.context();
   const Push push = push_of(s, uint64_t(samples), options);
-  const auto& pipe = ctx.pipelines().get(
-      "bilinear_sample/grad_points",
-      vk::SpecConstants().set(0, kLocal1D).set_bool(1, s.c % 4 == 0).set_bool(2, dp.accumulate));
+  const auto& pipe = ctx.pipelines().get("bilinear_sample/grad_points", vk::SpecConstants()
+                                                                            .set(0, kLocal1D)
+                                                                            .set_bool(1, s.c % 4 == 0)
+                                                                            .set_bool(2, dp.accumulate)
+                                                                            .set(3, quad_group(s)));
   // Per sample: 4 taps and the gradient of the grad_out pairing (8 flops per channel and axis).
   rec.dispatch(pipe,
                {image.arg(rows_format(s)), points.arg(kVec2), grad_out.arg(rows_format(s)), dp.tensor.arg()},

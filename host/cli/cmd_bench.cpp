@@ -14,6 +14,7 @@ void add_bench_alloc(CLI::App& bench, GlobalOptions& g);        // cmd_bench_all
 void add_bench_sparse(CLI::App& bench, GlobalOptions& g);       // cmd_bench_sparse.cpp
 void add_bench_fragment(CLI::App& bench, GlobalOptions& g);     // cmd_bench_fragment.cpp
 void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_point_voxel.cpp
+void add_bench_bilinear(CLI::App& bench, GlobalOptions& g);     // cmd_bench_bilinear.cpp
 
 namespace {
 
@@ -59,6 +60,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_point_voxel(*bench, g);
   add_bench_backbone(*bench, g);
   add_bench_fragment(*bench, g);
+  add_bench_bilinear(*bench, g);
 }
 
 }  // namespace uniplane::cli

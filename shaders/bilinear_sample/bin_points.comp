@@ -16,6 +16,7 @@ layout(std430, binding = 3) buffer CellCount { uint cell_count[]; };
 layout(push_constant) uniform Push {
   uint samples;
   uint points, height, width, channels, quads, border;
+  uint groups;  // unused here
 } p;
 #include "taps.glsl"
 

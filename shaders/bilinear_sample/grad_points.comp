@@ -9,6 +9,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool FEATURES_VEC4 = false;
 layout(constant_id = 2) const bool ACCUMULATE = false;
+layout(constant_id = 3) const uint QG = 1;  // quads per (unrolled) loop iteration
 layout(binding = 0) uniform samplerBuffer image;     // (N, H, W, C)
 layout(binding = 1) uniform samplerBuffer points;    // rg32f, (N, P)
 layout(binding = 2) uniform samplerBuffer grad_out;  // (N, P, C)
@@ -16,6 +17,7 @@ layout(std430, binding = 3) buffer GradPoints { float grad_points[]; };
 layout(push_constant) uniform Push {
   uint samples;
   uint points, height, width, channels, quads, border;
+  uint groups;  // unused here
 } p;
 #include "taps.glsl"
 
@@ -29,12 +31,16 @@ void main() {
   vec2 g = vec2(0.0);
   if (point_taps(xy, c, f)) {
     vec4 gx = vec4(0.0), gy = vec4(0.0);
-    for (uint q = 0u; q < p.quads; ++q) {
-      const vec4 go = quad_of(grad_out, e, q);
-      const vec4 v00 = tap_quad(image, n, c, q), v10 = tap_quad(image, n, c + ivec2(1, 0), q);
-      const vec4 v01 = tap_quad(image, n, c + ivec2(0, 1), q), v11 = tap_quad(image, n, c + ivec2(1, 1), q);
-      gx += go * ((1.0 - f.y) * (v10 - v00) + f.y * (v11 - v01));
-      gy += go * ((1.0 - f.x) * (v01 - v00) + f.x * (v11 - v10));
+    for (uint q0 = 0u; q0 < p.quads; q0 += QG) {
+      [[unroll]] for (uint g = 0u; g < QG; ++g) {
+        const uint q = q0 + g;
+        if (q >= p.quads) continue;
+        const vec4 go = quad_of(grad_out, e, q);
+        const vec4 v00 = tap_quad(image, n, c, q), v10 = tap_quad(image, n, c + ivec2(1, 0), q);
+        const vec4 v01 = tap_quad(image, n, c + ivec2(0, 1), q), v11 = tap_quad(image, n, c + ivec2(1, 1), q);
+        gx += go * ((1.0 - f.y) * (v10 - v00) + f.y * (v11 - v01));
+        gy += go * ((1.0 - f.x) * (v01 - v00) + f.x * (v11 - v10));
+      }
     }
     g = vec2(gx.x + gx.y + gx.z + gx.w, gy.x + gy.y + gy.z + gy.w);
     if (p.border != 0u) {

@@ -1,0 +1,34 @@
+// `uniplane bench bilinear` (registered by cmd_bench.cpp): bilinear sampling of feature maps at points.
+#include <iostream>
+#include <memory>
+
+#include "engine/vk/error.h"
+#include "host/cli/commands.h"
+#include "tools/bench/bilinear_bench.h"
+
+namespace uniplane::cli {
+
+void add_bench_bilinear(CLI::App& bench, GlobalOptions& g) {
+  auto o = std::make_shared<bench::BilinearBenchOptions>();
+  auto* cmd =
+      bench.add_subcommand("bilinear",
+                           "Bilinear sampling of feature maps at points (ops::bilinear_sample), forward "
+                           "and backward vs an OpenMP CPU peer");
+  cmd->add_option("--maps", o->maps, "Feature maps (views)")->capture_default_str();
+  cmd->add_option("--height", o->height, "Map height")->capture_default_str();
+  cmd->add_option("--width", o->width, "Map width")->capture_default_str();
+  cmd->add_option("--channels", o->channels, "Channels")->capture_default_str();
+  cmd->add_option("--points", o->points, "Points in all, split evenly over the maps")->capture_default_str();
+  cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
+  cmd->add_option("--peer-threads", o->peer_threads, "OpenMP threads of the CPU peer")->capture_default_str();
+  cmd->callback([o, &g] {
+    vk::ContextOptions co = context_options(g);
+    co.profile = true;  // the kernel-only figures come from per-dispatch timestamps
+    vk::Context ctx(co);
+    const int rc = bench::run_bilinear_bench(ctx, *o, std::cout);
+    finish_profile(ctx, g);
+    if (rc != 0) throw Error("bench bilinear: a shader result disagrees with the CPU peer");
+  });
+}
+
+}  // namespace uniplane::cli
