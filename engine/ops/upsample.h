@@ -4,8 +4,8 @@
 // The optional skip operand fuses the FPN's "upsample, then add the lateral 1x1" into one pass.
 // Backward: dx[n, y, x, c] = the sum of dy over its 2x2 block in a fixed order (a gather, deterministic);
 // the skip's gradient is dy itself, which callers route without a copy.
-// Bilinear sampling of a feature map at given points (forward, and backward to the map) is
-// ops::backproject (engine/ops/backproject.h), the only place the network samples maps at points.
+// Bilinear sampling of a feature map at given points is ops::bilinear_sample (engine/ops/bilinear_sample.h);
+// the back-projection (engine/ops/backproject.h) has its own fused sampling.
 #pragma once
 
 #include "engine/ops/linear.h"

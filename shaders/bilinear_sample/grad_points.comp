@@ -2,7 +2,8 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 // Backward to the points: one invocation per sample e gathers, over the channel quads,
-//   dL/dx = Σ_c g_c · ((1 - fy)(v10 - v00) + fy (v11 - v01)),  dL/dy = Σ_c g_c · ((1 - fx)(v01 - v00) + fx (v11 - v10))
+//   dL/dx = Σ_c g_c · ((1 - fy)(v10 - v00) + fy (v11 - v01)),
+//   dL/dy = Σ_c g_c · ((1 - fx)(v01 - v00) + fx (v11 - v10))
 // with g = dL/dout[e] and v the taps (0 outside the image under zeros padding): the derivative of the
 // sample on the corner = floor(x, y) side. Border padding: 0 along an axis where the point was clamped.
 #include "index.glsl"
