@@ -1,6 +1,7 @@
 // Per-voxel ops of the sparse 3D U-Net besides the convolution: channel concat (engine/ops/concat) and
-// group norm (engine/ops/group_norm), against double references, with central finite differences for the
-// group norm gradients (x, gamma, beta), odd shapes, several 256-row chunks and empty inputs.
+// group norm (engine/ops/group_norm, with its fused residual + ReLU epilogue), against double references,
+// with central finite differences for the group norm gradients (x, gamma, beta), odd shapes, several
+// 256-row chunks and empty inputs.
 //
 // Tolerances: concat is a copy, compared exactly. Group norm forward 1e-5 + 1e-5 |y| (xhat is O(1));
 // gradients 1e-5 * max|g| + 1e-4 |g| against central differences with h = 1e-6 on the double reference.
@@ -81,6 +82,47 @@ TEST_F(VoxelOps, GroupNormForwardMatchesReference) {
     EXPECT_TRUE(ref::all_close(
         y.download<float>(), ref::group_norm(widen(xv), rows, c, g, widen(gv), widen(bv), 1e-5), 1e-5, 1e-5));
   }
+}
+
+// The fused apply pass: relu?(norm(x) + residual), on rgba32f texels (C % 4 == 0, including a row view
+// at a non-zero offset) and r32f texels (odd C), several apply row blocks and a partial last one.
+TEST_F(VoxelOps, GroupNormEpilogueMatchesReference) {
+  nn::Rng rng(12);
+  for (auto [rows, c, g, first] : {std::tuple<int64_t, int64_t, int, int64_t>{37, 12, 3, 0},
+                                   {301, 20, 4, 4},
+                                   {13, 5, 5, 0},
+                                   {600, 17, 1, 16}}) {
+    for (bool with_residual : {false, true})
+      for (bool relu : {false, true}) {
+        SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(c) + " groups " + std::to_string(g) +
+                     " from row " + std::to_string(first) + (with_residual ? " +residual" : "") +
+                     (relu ? " relu" : ""));
+        const auto xv = random_floats(rng, size_t((rows + first) * c), 2, 4),
+                   rv = random_floats(rng, size_t(rows * c), -2, 2);
+        const auto gv = random_floats(rng, size_t(c), 0.5, 1.5), bv = random_floats(rng, size_t(c));
+        const Tensor x_all = Tensor::from(ctx(), {rows + first, c}, xv);
+        const Tensor x = x_all.slice(first, first + rows), gamma = Tensor::from(ctx(), {c}, gv),
+                     beta = Tensor::from(ctx(), {c}, bv);
+        const Tensor res = with_residual ? Tensor::from(ctx(), {rows, c}, rv) : Tensor();
+        const Tensor y = Tensor::empty(ctx(), {rows, c}), stats = Tensor::empty(ctx(), {int64_t(g), 2});
+        vk::Recorder rec(ctx());
+        ops::group_norm_forward(rec, x, gamma, beta, g, 1e-5f, y, stats, {res, relu});
+        rec.submit_and_wait();
+        const auto xw = widen(xv);
+        const std::vector<double> xd(xw.begin() + first * c, xw.end());
+        auto want = ref::group_norm(xd, rows, c, g, widen(gv), widen(bv), 1e-5);
+        for (size_t i = 0; i < want.size(); ++i) {
+          if (with_residual) want[i] += rv[i];
+          if (relu) want[i] = std::max(want[i], 0.0);
+        }
+        EXPECT_TRUE(ref::all_close(y.download<float>(), want, 1e-5, 1e-5));
+      }
+  }
+  vk::Recorder rec(ctx());
+  const Tensor x = Tensor::empty(ctx(), {5, 8}), p = Tensor::from(ctx(), {8}, std::vector<float>(8, 1.0f));
+  EXPECT_THROW(ops::group_norm_forward(rec, x, p, p, 2, 1e-5f, Tensor::empty(ctx(), {5, 8}),
+                                       Tensor::empty(ctx(), {2, 2}), {Tensor::empty(ctx(), {4, 8}), true}),
+               Error);
 }
 
 TEST_F(VoxelOps, GroupNormGradientsMatchFiniteDifferences) {

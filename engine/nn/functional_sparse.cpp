@@ -4,6 +4,7 @@
 
 #include "engine/nn/tape_grads.h"
 #include "engine/ops/concat.h"
+#include "engine/ops/elementwise.h"
 #include "engine/ops/group_norm.h"
 #include "engine/ops/sparse_conv.h"
 #include "engine/vk/error.h"
@@ -73,6 +74,42 @@ Tensor group_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& 
       g.dbeta = {t.grad(r, beta), true};
     }
     ops::group_norm_backward(r, x, gamma, stats, groups, dy, g);
+  });
+  return y;
+}
+
+Tensor group_norm_act(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                      int groups, float eps, const Tensor& residual, bool relu) {
+  if (!x.defined() || x.rank() != 2) throw Error("group_norm_act: x must be (voxels, channels)");
+  Tensor y = Tensor::empty(x.context(), x.shape(), DType::f32, relu ? "group_norm.relu" : "group_norm.out");
+  Tensor stats =
+      Tensor::empty(x.context(), {int64_t(std::max(groups, 1)), 2}, DType::f32, "group_norm.stats");
+  ops::group_norm_forward(rec, x, gamma, beta, groups, eps, y, stats, {residual, relu});
+  if (!tape) return y;
+  const bool wants_x = tape->requires_grad(x),
+             wants_p = tape->requires_grad(gamma) || tape->requires_grad(beta),
+             wants_r = residual.defined() && tape->requires_grad(residual);
+  if (!wants_x && !wants_p && !wants_r) return y;
+  tape->record("group_norm_act", {y}, [=](vk::Recorder& r, Tape& t) {
+    const Tensor& dy = upstream(t, y, "group_norm_act");
+    // dz = dy · [y > 0] (y > 0 exactly where the pre-ReLU sum is), the gradient of norm(x) + residual.
+    Tensor dz = dy;
+    if (relu) {
+      dz = Tensor::empty(y.context(), y.shape(), DType::f32, "group_norm_act.dz");
+      ops::activation_backward(r, ops::Activation::relu, y, dy, dz);
+    }
+    if (wants_r) {
+      const Tensor g = t.grad(r, residual);
+      ops::add(r, g, dz, g);
+    }
+    if (!wants_x && !wants_p) return;
+    ops::GroupNormGrads g;
+    if (wants_x) g.dx = target_of(r, t, x);
+    if (wants_p) {
+      g.dgamma = {t.grad(r, gamma), true};
+      g.dbeta = {t.grad(r, beta), true};
+    }
+    ops::group_norm_backward(r, x, gamma, stats, groups, dz, g);
   });
   return y;
 }

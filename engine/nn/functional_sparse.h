@@ -21,4 +21,9 @@ Tensor concat_columns(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tens
 Tensor group_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                   int groups, float eps = 1e-5f);
 
+// relu?(group_norm(x) + residual) in one apply pass (engine/ops/group_norm.h GroupNormEpilogue); residual
+// may be undefined.
+Tensor group_norm_act(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                      int groups, float eps, const Tensor& residual, bool relu);
+
 }  // namespace uniplane::nn

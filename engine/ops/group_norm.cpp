@@ -1,8 +1,11 @@
 #include "engine/ops/group_norm.h"
 
+#include <algorithm>
+#include <initializer_list>
 #include <string>
 
 #include "engine/ops/basic.h"
+#include "engine/ops/elementwise.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/rows.h"
 #include "engine/vk/context.h"
@@ -14,6 +17,7 @@ namespace {
 
 constexpr uint32_t kChunk = 256;  // rows per partial: fixed, so the summation order is too
 constexpr uint32_t kWG = 64;
+constexpr uint32_t kApplyRows = 8;  // rows per invocation of the fused apply
 
 struct Push {
   uint32_t rows, channels, groups, chunks;
@@ -51,14 +55,48 @@ void require_loops(vk::Context& ctx, const Dims& d, const std::string& op) {
 
 }  // namespace
 
+namespace {
+
+// The texel-buffer passes need aligned views within the device's texel limit; 4-channel texels also
+// need C % 4 == 0 and 16-byte offsets.
+struct TexelLayout {
+  bool texel = false, vec4 = false;
+};
+
+TexelLayout texel_layout(vk::Context& ctx, const Dims& d, std::initializer_list<const Tensor*> ts) {
+  const uint64_t align = std::max<uint64_t>(ctx.caps().min_texel_buffer_offset_alignment, 1);
+  const uint64_t n = uint64_t(d.rows) * d.channels;
+  TexelLayout l;
+  l.texel = n <= ctx.caps().max_texel_buffer_elements;
+  l.vec4 = d.channels % 4 == 0;
+  for (const Tensor* t : ts) {
+    l.texel = l.texel && t->offset() % align == 0;
+    l.vec4 = l.vec4 && t->offset() % 16 == 0;
+  }
+  l.vec4 = l.vec4 && l.texel;
+  return l;
+}
+
+}  // namespace
+
 void group_norm_forward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                         int groups, float eps, const Tensor& y, const Tensor& stats) {
+  group_norm_forward(rec, x, gamma, beta, groups, eps, y, stats, GroupNormEpilogue{});
+}
+
+void group_norm_forward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                        int groups, float eps, const Tensor& y, const Tensor& stats,
+                        const GroupNormEpilogue& epilogue) {
   const std::string op = "group_norm_forward";
   const Dims d = check(x, gamma, groups, stats, op);
   require(beta.defined() && beta.numel() == d.channels && beta.dtype() == DType::f32, op,
           "beta must have " + std::to_string(d.channels) + " f32 values");
   require(y.defined() && y.shape() == x.shape() && y.dtype() == DType::f32, op, "y must have x's shape");
   require(eps > 0, op, "eps must be positive");
+  const Tensor& res = epilogue.residual;
+  const bool has_res = res.defined();
+  require(!has_res || (res.shape() == x.shape() && res.dtype() == DType::f32), op,
+          "the residual must be an f32 tensor of x's shape " + shape_string(x.shape()));
   vk::Context& ctx = x.context();
   if (d.rows == 0) {  // nothing to normalise; the statistics of an empty set are reported as 0
     fill(rec, stats, 0.0f);
@@ -70,17 +108,57 @@ void group_norm_forward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma,
   Tensor part =
       Tensor::empty(ctx, {int64_t(d.chunks), int64_t(d.channels), 2}, DType::f32, "group_norm.partials");
   const double n = double(d.rows) * d.channels;
-  rec.dispatch(
-      ctx.pipelines().get("group_norm/stats_partial", vk::SpecConstants().set(0, kWG).set(1, kChunk)),
-      {x.arg(), part.arg()}, push, {div_up(d.channels, kWG), d.chunks, 1},
-      {"group_norm_stats", shape_string(x.shape()), 4 * n, 8 * n});
+  const TexelLayout in_layout = texel_layout(ctx, d, {&x});
+  if (in_layout.vec4)
+    rec.dispatch(ctx.pipelines().get("group_norm/stats_partial_vec4",
+                                     vk::SpecConstants().set(0, kLocal1D).set(1, kChunk)),
+                 {x.arg(VK_FORMAT_R32G32B32A32_SFLOAT), part.arg()}, push,
+                 grid_1d(uint64_t(d.channels / 4) * d.chunks),
+                 {"group_norm_stats", shape_string(x.shape()), 4 * n, 8 * n});
+  else
+    rec.dispatch(
+        ctx.pipelines().get("group_norm/stats_partial", vk::SpecConstants().set(0, kWG).set(1, kChunk)),
+        {x.arg(), part.arg()}, push, {div_up(d.channels, kWG), d.chunks, 1},
+        {"group_norm_stats", shape_string(x.shape()), 4 * n, 8 * n});
   rec.dispatch(ctx.pipelines().get("group_norm/stats_finish", vk::SpecConstants().set(0, kWG).set(1, kChunk)),
                {part.arg(), stats.arg()}, push, grid_1d(d.groups, kWG),
                {"group_norm_stats_finish", shape_string(x.shape()), 6.0 * d.chunks * d.channels,
                 8.0 * d.chunks * d.channels});
+  const TexelLayout l = has_res ? texel_layout(ctx, d, {&x, &y, &res}) : texel_layout(ctx, d, {&x, &y});
+  const double extra = (has_res ? 1 : 0) + (epilogue.relu ? 1 : 0);
+  if (l.texel) {  // one fused pass: norm, residual, ReLU
+    const VkFormat fmt = l.vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+    const uint32_t cols = l.vec4 ? d.channels / 4 : d.channels;
+    rec.dispatch(ctx.pipelines().get(l.vec4 ? "group_norm/apply_fused_vec4" : "group_norm/apply_fused_scalar",
+                                     vk::SpecConstants()
+                                         .set(0, kLocal1D)
+                                         .set(1, kApplyRows)
+                                         .set_bool(2, has_res)
+                                         .set_bool(3, epilogue.relu)),
+                 {x.arg(fmt), stats.arg(), gamma.arg(), beta.arg(), (has_res ? res : x).arg(fmt), y.arg(fmt)},
+                 push, grid_1d(uint64_t(cols) * div_up(d.rows, kApplyRows)),
+                 {op, shape_string(x.shape()) + (has_res ? " +res" : "") + (epilogue.relu ? " relu" : ""),
+                  (3 + extra) * n, (8 + 4 * (has_res ? 1 : 0)) * n});
+    return;
+  }
+  // Unaligned views: the scalar apply, then the epilogue as separate passes.
+  const bool separate = has_res || epilogue.relu;
+  const Tensor normed = separate ? Tensor::empty(ctx, x.shape(), DType::f32, "group_norm.normed") : y;
   rec.dispatch(ctx.pipelines().get("group_norm/apply", vk::SpecConstants().set(0, kLocal1D)),
-               {x.arg(), stats.arg(), gamma.arg(), beta.arg(), y.arg()}, push, grid_1d(uint64_t(n)),
+               {x.arg(), stats.arg(), gamma.arg(), beta.arg(), normed.arg()}, push, grid_1d(uint64_t(n)),
                {op, shape_string(x.shape()), 3 * n, 8 * n});
+  if (!separate) return;
+  if (!has_res) {
+    activation(rec, Activation::relu, normed, y);
+    return;
+  }
+  if (!epilogue.relu) {
+    add(rec, normed, res, y);
+    return;
+  }
+  const Tensor sum = Tensor::empty(ctx, x.shape(), DType::f32, "group_norm.sum");
+  add(rec, normed, res, sum);
+  activation(rec, Activation::relu, sum, y);
 }
 
 void group_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& stats,

@@ -16,6 +16,16 @@ namespace uniplane::ops {
 void group_norm_forward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                         int groups, float eps, const Tensor& y, const Tensor& stats);
 
+// What the apply pass adds after the norm, in the same pass: y = relu?(norm(x) + residual), residual
+// undefined for none (the residual block's add and the ReLUs that follow every norm in the 3D network).
+struct GroupNormEpilogue {
+  Tensor residual;  // x's shape, or undefined
+  bool relu = false;
+};
+void group_norm_forward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                        int groups, float eps, const Tensor& y, const Tensor& stats,
+                        const GroupNormEpilogue& epilogue);
+
 struct GroupNormGrads {
   GradOut dx, dgamma, dbeta;  // dgamma and dbeta both or neither
 };

@@ -2,7 +2,6 @@
 
 #include <string>
 
-#include "engine/nn/combine.h"
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/vk/error.h"
@@ -48,6 +47,11 @@ Tensor SparseNorm::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x) c
   return nn::group_norm(rec, tape, x, gamma_->value, beta_->value, groups_, float(eps_));
 }
 
+Tensor SparseNorm::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x, const Tensor& residual,
+                           bool relu) const {
+  return nn::group_norm_act(rec, tape, x, gamma_->value, beta_->value, groups_, float(eps_), residual, relu);
+}
+
 ConvBlock::ConvBlock(int kernel_volume, int64_t cin, int64_t cout, const NormOptions& norm, bool nested) {
   nn::Module& net = nested ? add_module<nn::Module>("net") : *this;
   conv_ = &net.add_module<SparseConv>("0", kernel_volume, cin, cout);
@@ -56,8 +60,7 @@ ConvBlock::ConvBlock(int kernel_volume, int64_t cin, int64_t cout, const NormOpt
 
 Tensor ConvBlock::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x,
                           const ops::KernelMap& map) const {
-  return nn::activation(rec, tape, norm_->forward(rec, tape, conv_->forward(rec, tape, x, map)),
-                        Activation::relu);
+  return norm_->forward(rec, tape, conv_->forward(rec, tape, x, map), Tensor(), true);
 }
 
 ResidualBlock::ResidualBlock(int64_t cin, int64_t cout, const NormOptions& norm) {
@@ -75,11 +78,11 @@ ResidualBlock::ResidualBlock(int64_t cin, int64_t cout, const NormOptions& norm)
 
 Tensor ResidualBlock::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x, const ops::KernelMap& subm,
                               const ops::KernelMap& identity) const {
-  const Tensor h = nn::activation(rec, tape, norm1_->forward(rec, tape, conv1_->forward(rec, tape, x, subm)),
-                                  Activation::relu);
-  const Tensor main = norm2_->forward(rec, tape, conv2_->forward(rec, tape, h, subm));
+  // The ReLUs and the residual add run in the norms' apply passes.
+  const Tensor h = norm1_->forward(rec, tape, conv1_->forward(rec, tape, x, subm), Tensor(), true);
+  const Tensor main = conv2_->forward(rec, tape, h, subm);
   const Tensor shortcut = proj_ ? proj_norm_->forward(rec, tape, proj_->forward(rec, tape, x, identity)) : x;
-  return nn::activation(rec, tape, nn::add(rec, tape, main, shortcut), Activation::relu);
+  return norm2_->forward(rec, tape, main, shortcut, true);
 }
 
 PointTransform::PointTransform(int64_t cin, int64_t cout, const NormOptions& norm) {
@@ -91,7 +94,7 @@ PointTransform::PointTransform(int64_t cin, int64_t cout, const NormOptions& nor
 
 Tensor PointTransform::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x) const {
   const Tensor h = nn::linear(rec, tape, x, *weight_, bias_, Activation::none);
-  return nn::activation(rec, tape, norm_->forward(rec, tape, h), Activation::relu);
+  return norm_->forward(rec, tape, h, Tensor(), true);
 }
 
 }  // namespace uniplane::volume_net

@@ -40,6 +40,8 @@ class SparseNorm : public nn::Module {
  public:
   SparseNorm(int64_t channels, int groups, double eps);
   Tensor forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x) const;
+  // relu?(norm(x) + residual) in the norm's apply pass; residual may be undefined.
+  Tensor forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x, const Tensor& residual, bool relu) const;
   nn::Parameter& gamma() const { return *gamma_; }
   nn::Parameter& beta() const { return *beta_; }
   int groups() const { return groups_; }
