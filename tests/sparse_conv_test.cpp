@@ -2,7 +2,8 @@
 // tests/reference/sparse_conv on random sparse sets (random clusters with boundaries, plus isolated
 // voxels whose only neighbour is themselves) and CPU-built kernel maps (tools/bench/sparse_map_cpu), for
 // every kernel type: submanifold 3x3x3 and 1x1x1, strided 2x2x2 down, transposed 2x2x2 up (the down map
-// swapped). Both formulations (CPU rotation kernel, GPU simple kernel) run on every case.
+// swapped). Both formulations (CPU rotation kernel, GPU simple kernel) run on every case; the channel
+// counts cover the rotation kernel's rgba32f (C % 4 == 0), rg32f (even C) and r32f (odd C) feature texels.
 //
 // Tolerances: forward and input gradient |err| <= 1e-5 * sqrt(terms) * max|ref| + 1e-5 |ref| (terms = K * Cin
 // products of uniform(-1, 1) values, f32 accumulation); weight gradient the same with terms = n_out rows.
@@ -179,8 +180,11 @@ void check_case(vk::Context& ctx, const Case& c, uint64_t seed) {
 TEST_F(SparseConv, EveryKernelTypeMatchesReference) {
   uint64_t seed = 100;
   for (KernelType type : {KernelType::sub3, KernelType::sub1, KernelType::down, KernelType::up})
-    for (const auto& [n, cin, cout] :
-         {std::tuple<int64_t, int64_t, int64_t>{37, 3, 5}, {1, 5, 17}, {500, 17, 32}, {113, 32, 32}})
+    for (const auto& [n, cin, cout] : {std::tuple<int64_t, int64_t, int64_t>{37, 3, 5},
+                                       {1, 5, 17},
+                                       {500, 17, 32},
+                                       {113, 32, 32},
+                                       {61, 6, 10}})
       for (vk::Context* ctx : contexts()) check_case(*ctx, {type, n, cin, cout}, ++seed);
 }
 

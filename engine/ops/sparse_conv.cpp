@@ -116,8 +116,9 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
               " floats) exceeds the device's texel buffer size");
   require_loops(ctx, uint64_t(kvol) * (1 + cp4 / (kRotateKU / 4)), op,
                 "K = " + std::to_string(kvol) + " at Cin = " + std::to_string(cin));
-  const bool vec4 = cin % 4 == 0 && x.offset() % 16 == 0;
-  require_texels(ctx, vec4 ? uint64_t(n_in) * cin / 4 : uint64_t(n_in) * cin, op, x);
+  // Feature texels of 4, 2 or 1 floats: the widest that whole rows of x line up with (fewer fetches).
+  const uint32_t fw = cin % 4 == 0 && x.offset() % 16 == 0 ? 4 : cin % 2 == 0 && x.offset() % 8 == 0 ? 2 : 1;
+  require_texels(ctx, uint64_t(n_in) * cin / fw, op, x);
   require_texels(ctx, uint64_t(kvol) * n_out, op, map);
 
   Tensor packed = Tensor::empty(ctx, {int64_t(packed_floats)}, DType::f32, "sparse_conv.w_packed");
@@ -130,7 +131,9 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
        4.0 * (double(weight.numel()) + double(packed_floats))});
 
   vk::PipelineRequest req{
-      vec4 ? "sparse_conv/gather_rotate_vec4" : "sparse_conv/gather_rotate_scalar",
+      fw == 4   ? "sparse_conv/gather_rotate_vec4"
+      : fw == 2 ? "sparse_conv/gather_rotate_vec2"
+                : "sparse_conv/gather_rotate_scalar",
       vk::SpecConstants().set(0, kRotateWG).set(1, kRotateTM).set(2, c8).set(3, kRotateKU)};
   if (ctx.caps().subgroup_size_control) {
     req.required_subgroup_size = kLanes;
@@ -140,7 +143,10 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
       n_out, cin, cout, kvol, cp4, uint32_t(act), bias.defined() ? 1u : 0u, accumulate ? 1u : 0u};
   const uint32_t row_blocks = div_up(n_out, kLanes * kRotateTM), subgroups = kRotateWG / kLanes;
   rec.dispatch(ctx.pipelines().get(req),
-               {map.arg(), x.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+               {map.arg(),
+                x.arg(fw == 4   ? VK_FORMAT_R32G32B32A32_SFLOAT
+                      : fw == 2 ? VK_FORMAT_R32G32_SFLOAT
+                                : VK_FORMAT_R32_SFLOAT),
                 packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT),
                 (bias.defined() ? bias : packed).arg(VK_FORMAT_R32_SFLOAT), y.arg()},
                push, {col_blocks, div_up(row_blocks, subgroups), 1}, std::move(stats));

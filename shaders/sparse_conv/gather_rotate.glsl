@@ -1,6 +1,7 @@
 // Output-stationary sparse convolution for CPU devices (lavapipe), the body of gather_rotate_vec4 and
-// gather_rotate_scalar (FEATURES_VEC4 = 1: features read as rgba32f texels, Cin a multiple of 4;
-// 0: r32f texels, any Cin):
+// gather_rotate_vec2 and gather_rotate_scalar (FEATURES_VEC4 = 1: features read as rgba32f texels, Cin a
+// multiple of 4; FEATURES_VEC2 = 1: rg32f texels, Cin even, half the fetches of r32f; else r32f texels,
+// any Cin):
 //   y[i, o] = act(sum_k sum_c x[nbr[k, i], c] * B[k, c, o] + bias[o])   (+ y[i, o] when accumulating)
 // B comes packed by sparse_conv/pack_weights as rows of B^T: [Cout/8][K * Cp / 4][8][4], Cp = Cin padded
 // to a multiple of KU. This is gemm/rotate (research/lavapipe-perf.md section 8) with the A rows
@@ -31,6 +32,8 @@ const uint Q = KU / 4;
 
 #if FEATURES_VEC4
 layout(binding = 1, rgba32f) uniform readonly imageBuffer x4;  // (n_in, Cin): Cin / 4 texels per row
+#elif FEATURES_VEC2
+layout(binding = 1) uniform samplerBuffer x2;  // (n_in, Cin) as rg32f: Cin / 2 texels per row
 #else
 layout(binding = 1) uniform samplerBuffer x1;  // (n_in, Cin) as r32f
 #endif
@@ -42,6 +45,12 @@ vec4 load_features(int j, uint c4) {
   const uint cin4 = p.cin / 4u;
   const vec4 v = imageLoad(x4, max(j, 0) * int(cin4) + int(min(c4, cin4 - 1u)));
   return j >= 0 && c4 < cin4 ? v : vec4(0.0);
+#elif FEATURES_VEC2
+  const uint cin2 = p.cin / 2u, t = 2u * c4;
+  const int base = max(j, 0) * int(cin2);
+  const vec2 lo = texelFetch(x2, base + int(min(t, cin2 - 1u))).xy;
+  const vec2 hi = texelFetch(x2, base + int(min(t + 1u, cin2 - 1u))).xy;
+  return vec4(j >= 0 && t < cin2 ? lo : vec2(0.0), j >= 0 && t + 1u < cin2 ? hi : vec2(0.0));
 #else
   vec4 v;
   [[unroll]] for (uint e = 0; e < 4; ++e) {
