@@ -120,13 +120,15 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
   const uint32_t fw = cin % 4 == 0 && x.offset() % 16 == 0 ? 4 : cin % 2 == 0 && x.offset() % 8 == 0 ? 2 : 1;
   require_texels(ctx, uint64_t(n_in) * cin / fw, op, x);
   require_texels(ctx, uint64_t(kvol) * n_out, op, map);
+  require_texels(ctx, uint64_t(weight.numel()), op, weight);
 
   Tensor packed = Tensor::empty(ctx, {int64_t(packed_floats)}, DType::f32, "sparse_conv.w_packed");
   const PackPush pack{uint32_t(packed_floats), cin, cout, cp, kc4};
   rec.dispatch(
       ctx.pipelines().get("sparse_conv/pack_weights",
                           vk::SpecConstants().set(0, kLocal1D).set_bool(1, transpose)),
-      {weight.arg(), packed.arg()}, pack, grid_1d(packed_floats),
+      {weight.arg(VK_FORMAT_R32_SFLOAT), packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT)}, pack,
+      grid_1d(packed_floats / 4),
       {"sparse_conv_pack", std::to_string(kvol) + "x" + std::to_string(cin) + "x" + std::to_string(cout), 0,
        4.0 * (double(weight.numel()) + double(packed_floats))});
 
