@@ -2,7 +2,7 @@
 // GPU radix sort + unique on random coordinates with duplicates, negative coordinates and batch indices
 // (N = 0, 1, odd sizes), snapping to parents, the key range check, and the exact-key hash (table content
 // equal to sequential ordered probing in any insertion order, lookups of members and non-members,
-// collisions forced by a small table and by keys sharing one home slot).
+// collisions forced by a small table and by keys sharing one home slot), and the row gather.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -110,6 +110,32 @@ TEST_F(SparseVoxelsTest, MakeSetKeepsFirstRowFeatures) {
   EXPECT_FALSE(ops::make_sparse_voxels(ctx(), upload(ctx(), {{0, 0, 0, 0}}), Tensor(), 1).features.defined());
   EXPECT_THROW(ops::make_sparse_voxels(ctx(), upload(ctx(), {{0, 0, 0, 0}}), Tensor::empty(ctx(), {2, 3}), 1),
                Error);
+}
+
+// gather_rows is a copy, compared exactly: rgba32f (C = 8), rg32f (C = 6) and r32f (C = 5) texels,
+// repeated and reversed rows, a source view at a non-zero row offset.
+TEST_F(SparseVoxelsTest, GatherRowsCopiesRows) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int64_t c : {8, 6, 5}) {
+    SCOPED_TRACE("C = " + std::to_string(c));
+    const int64_t n = 23, first = 16, m = 31;  // 16 rows: the view stays texel-aligned for any C
+    std::vector<float> src(size_t((n + first) * c));
+    for (float& v : src) v = u(rng);
+    std::vector<int32_t> rows(static_cast<size_t>(m));
+    for (int64_t i = 0; i < m; ++i) rows[size_t(i)] = int32_t((7 * i + 3) % n);
+    rows[0] = rows[1] = int32_t(n - 1);
+    const Tensor all = Tensor::from(ctx(), {n + first, c}, src);
+    const Tensor r = Tensor::from(ctx(), {m}, rows);
+    vk::Recorder rec(ctx());
+    const Tensor out = ops::gather_rows(rec, all.slice(first, first + n), r);
+    rec.submit_and_wait();
+    const std::vector<float> got = out.download<float>();
+    ASSERT_EQ(got.size(), size_t(m * c));
+    for (int64_t i = 0; i < m; ++i)
+      for (int64_t k = 0; k < c; ++k)
+        EXPECT_EQ(got[size_t(i * c + k)], src[size_t((first + rows[size_t(i)]) * c + k)]) << i << ", " << k;
+  }
 }
 
 TEST_F(SparseVoxelsTest, ChildrenOfKeptVoxelsBecomeASet) {

@@ -1,5 +1,6 @@
 #include "engine/ops/sparse_voxels.h"
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -154,11 +155,32 @@ Tensor gather_rows(vk::Recorder& rec, const Tensor& src, const Tensor& rows) {
   require(m == 0 || src.dim(0) > 0, kOp, "gather_rows: rows into an empty source");
   Tensor out = Tensor::empty(src.context(), {m, c}, DType::f32, "gathered_rows");
   if (m * c == 0) return out;
+  vk::Context& ctx = src.context();
+  const std::string shape = std::to_string(m) + "x" + std::to_string(c);
+  const double bytes = 8.0 * double(m * c) + 4.0 * double(m);
+  // Texels of 4, 2 or 1 floats, the widest whole rows line up with; SSBO floats where a view is not
+  // texel-aligned or a tensor exceeds the texel limit.
+  const uint64_t align = std::max<uint64_t>(ctx.caps().min_texel_buffer_offset_alignment, 1);
+  const uint64_t limit = ctx.caps().max_texel_buffer_elements;
+  const bool texel = src.offset() % align == 0 && rows.offset() % align == 0 &&
+                     uint64_t(src.numel()) <= limit && uint64_t(m * c) <= limit && uint64_t(m) <= limit;
+  if (texel) {
+    const int64_t w = c % 4 == 0 && src.offset() % 16 == 0 ? 4 : c % 2 == 0 && src.offset() % 8 == 0 ? 2 : 1;
+    const struct { uint32_t count, cols; } tp{uint32_t(m * c / w), uint32_t(c / w)};
+    const VkFormat in_fmt = w == 4   ? VK_FORMAT_R32G32B32A32_SFLOAT
+                            : w == 2 ? VK_FORMAT_R32G32_SFLOAT
+                                     : VK_FORMAT_R32_SFLOAT;
+    rec.dispatch(pipeline(ctx, w == 4   ? "sparse/gather_rows_vec4"
+                               : w == 2 ? "sparse/gather_rows_vec2"
+                                        : "sparse/gather_rows_scalar"),
+                 {src.arg(in_fmt), rows.arg(VK_FORMAT_R32_SINT),
+                  out.arg(w == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT)},
+                 tp, grid_1d(uint64_t(m * c / w)), {"sparse_gather_rows", shape, 0, bytes});
+    return out;
+  }
   const struct { uint32_t count, channels; } gp{uint32_t(m * c), uint32_t(c)};
-  rec.dispatch(pipeline(src.context(), "sparse/gather_rows"), {src.arg(), rows.arg(), out.arg()}, gp,
-               grid_1d(uint64_t(m * c)),
-               {"sparse_gather_rows", std::to_string(m) + "x" + std::to_string(c), 0,
-                8.0 * double(m * c) + 4.0 * double(m)});
+  rec.dispatch(pipeline(ctx, "sparse/gather_rows"), {src.arg(), rows.arg(), out.arg()}, gp,
+               grid_1d(uint64_t(m * c)), {"sparse_gather_rows", shape, 0, bytes});
   return out;
 }
 
