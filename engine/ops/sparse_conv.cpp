@@ -106,7 +106,11 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
                  push, grid_1d(uint64_t(n_out) * groups), std::move(stats));
     return;
   }
-  const uint32_t c8 = std::min<uint32_t>(kRotateC8, div_up(cout, kLanes));
+  // 16 x 16 tiles; a Cout of 17-24 (three 8-column groups) takes 8 x 24 tiles instead: one column block
+  // without 8 padded columns, and the rows gathered once instead of twice, at the same 24 accumulators.
+  const bool three = div_up(cout, kLanes) == 3;
+  const uint32_t tm = three ? 1 : kRotateTM;
+  const uint32_t c8 = three ? 3 : std::min<uint32_t>(kRotateC8, div_up(cout, kLanes));
   const uint32_t col_blocks = div_up(cout, kLanes * c8);
   const uint32_t cp = round_up(std::max<uint32_t>(cin, 1), kRotateKU), cp4 = cp / 4, kc4 = kvol * cp4;
   const uint64_t packed_floats = uint64_t(col_blocks) * c8 * kc4 * 32;
@@ -132,18 +136,17 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
       {"sparse_conv_pack", std::to_string(kvol) + "x" + std::to_string(cin) + "x" + std::to_string(cout), 0,
        4.0 * (double(weight.numel()) + double(packed_floats))});
 
-  vk::PipelineRequest req{
-      fw == 4   ? "sparse_conv/gather_rotate_vec4"
-      : fw == 2 ? "sparse_conv/gather_rotate_vec2"
-                : "sparse_conv/gather_rotate_scalar",
-      vk::SpecConstants().set(0, kRotateWG).set(1, kRotateTM).set(2, c8).set(3, kRotateKU)};
+  vk::PipelineRequest req{fw == 4   ? "sparse_conv/gather_rotate_vec4"
+                          : fw == 2 ? "sparse_conv/gather_rotate_vec2"
+                                    : "sparse_conv/gather_rotate_scalar",
+                          vk::SpecConstants().set(0, kRotateWG).set(1, tm).set(2, c8).set(3, kRotateKU)};
   if (ctx.caps().subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;
   }
   const GatherPush push{
       n_out, cin, cout, kvol, cp4, uint32_t(act), bias.defined() ? 1u : 0u, accumulate ? 1u : 0u};
-  const uint32_t row_blocks = div_up(n_out, kLanes * kRotateTM), subgroups = kRotateWG / kLanes;
+  const uint32_t row_blocks = div_up(n_out, kLanes * tm), subgroups = kRotateWG / kLanes;
   rec.dispatch(ctx.pipelines().get(req),
                {map.arg(),
                 x.arg(fw == 4   ? VK_FORMAT_R32G32B32A32_SFLOAT
@@ -166,7 +169,7 @@ void require_map(const Tensor& map, int64_t kvol, int64_t rows, const char* what
 std::string sparse_conv_kernel_name(vk::Context& ctx) {
   if (!use_rotate(ctx)) return "simple (1 row x 4 channels per invocation)";
   return "rotate " + std::to_string(8 * kRotateTM) + " rows x " + std::to_string(8 * kRotateC8) +
-         " channels per subgroup, ku" + std::to_string(kRotateKU);
+         " channels per subgroup (8 x 24 for 17-24), ku" + std::to_string(kRotateKU);
 }
 
 void sparse_conv_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, const Tensor& bias,
