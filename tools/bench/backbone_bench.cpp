@@ -12,6 +12,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/tape.h"
 #include "engine/ops/conv2d.h"
+#include "engine/ops/elementwise.h"
 #include "engine/ops/gemm.h"
 #include "engine/tensor.h"
 #include "engine/vk/context.h"
@@ -142,16 +143,44 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
     train_step(rec);
     rec.submit_and_wait();
     std::map<std::string, std::pair<double, int>> by_family;
+    struct PassTotal {
+      double ms = 0, bytes = 0;
+      int count = 0;
+    };
+    std::map<std::string, PassTotal> norm_passes;  // the norm family by shader
     for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
       auto& [ms, count] = by_family[e.shader.substr(0, e.shader.find('/'))];
       ms += e.ms();
       ++count;
+      if (e.shader.rfind("norm/", 0) == 0) {
+        PassTotal& t = norm_passes[e.shader];
+        t.ms += e.ms();
+        t.bytes += e.bytes;
+        ++t.count;
+      }
     }
     ctx.profiler()->clear();
     out << "  one training step by shader family (device ms, dispatches):";
     for (const auto& [family, v] : by_family)
       out << " " << family << " " << fmt("%.1f", v.first) << " (" << v.second << ")";
     out << "\n";
+    // Each norm pass against its memory floor: the bytes it must read and write (the dispatch's count),
+    // over its time, next to a large elementwise copy's GB/s below.
+    out << "  norm passes of that step (device ms, dispatches, MB moved, GB/s):\n";
+    for (const auto& [shader, t] : norm_passes)
+      out << "    " << shader << std::string(shader.size() < 28 ? 28 - shader.size() : 1, ' ')
+          << fmt("%8.2f", t.ms) << " ms " << fmt("%4.0f", t.count) << "x " << fmt("%8.1f", t.bytes * 1e-6)
+          << " MB " << fmt("%6.2f", t.ms > 0 ? t.bytes / (t.ms * 1e6) : 0) << " GB/s\n";
+  }
+  {
+    // The floor those passes compare with: y = 1 x + 0 over 64 MiB (read and write, beyond the caches).
+    const int64_t count = int64_t(1) << 24;
+    const Tensor src = Tensor::from(ctx, {count}, std::vector<float>(size_t(count), 1.0f), "copy.src");
+    const Tensor dst = Tensor::empty(ctx, {count}, DType::f32, "copy.dst");
+    const Timing tc =
+        time_it(ctx, o.repeats, [&](vk::Recorder& rec) { ops::scale_shift(rec, src, dst, 1.0f, 0.0f); });
+    out << "  elementwise copy of " << count << " floats: " << fmt("%.2f", tc.device_ms) << " ms "
+        << fmt("%.2f", 8.0 * double(count) / (tc.device_ms * 1e6)) << " GB/s\n";
   }
   tape.clear();
 
