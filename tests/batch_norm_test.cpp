@@ -60,7 +60,9 @@ struct Case {
   int64_t c() const { return shape.back(); }
 };
 
-const Case kCases[] = {{{2, 5, 7, 3}}, {{1, 256, 5}}, {{3, 9, 11, 13}}, {{1, 1, 600, 1}}, {{1, 1}}};
+// C % 4 == 0 takes the vec4 shaders, other C the scalar ones; 297 and 600 rows cross the 256-row chunks.
+const Case kCases[] = {{{2, 5, 7, 3}}, {{1, 256, 5}},   {{3, 9, 11, 13}}, {{1, 1, 600, 1}},
+                       {{1, 1}},       {{3, 9, 11, 8}}, {{1, 2, 300, 4}}, {{1, 3, 12}}};
 
 TEST_F(BatchNorm, TrainForwardStatsAndRunningUpdateMatchReference) {
   const float eps = 1e-5f, momentum = 0.3f;
@@ -113,7 +115,7 @@ TEST_F(BatchNorm, EvalUsesRunningStatistics) {
 
 TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
   const double eps = 1e-5;
-  for (const Case& k : {kCases[0], kCases[2], kCases[3]}) {
+  for (const Case& k : {kCases[0], kCases[2], kCases[3], kCases[5], kCases[6]}) {
     for (const bool accumulate : {false, true}) {
       SCOPED_TRACE(::testing::Message() << shape_string(k.shape) << " accumulate " << accumulate);
       const size_t n = size_t(shape_numel(k.shape)), c = size_t(k.c());
@@ -130,7 +132,7 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
                    db = Tensor::from(ctx(), {k.c()}, base_c, "db");
       vk::Recorder rec(ctx());
       ops::batch_norm_forward_train(rec, x, gamma, beta, Tensor(), Tensor(), {float(eps), 0.1f}, y, stats);
-      ops::batch_norm_backward(rec, x, gamma, stats, dy,
+      ops::batch_norm_backward(rec, x, gamma, beta, stats, dy, ops::Activation::none,
                                {{dx, accumulate}, {dg, accumulate}, {db, accumulate}});
       rec.submit_and_wait();
       const auto got_dx = dx.download<float>();
@@ -215,7 +217,12 @@ TEST_F(BatchNorm, RejectsBadArguments) {
   EXPECT_THROW(ops::batch_norm_forward_train(rec, x, c4, c4, Tensor(), Tensor(), {}, x, s8),
                Error);  // y aliases x
   EXPECT_THROW(ops::batch_norm_forward_train(rec, x, c4, c4, Tensor(), Tensor(), {0.0f, 0.1f}, y, s8), Error);
-  EXPECT_THROW(ops::batch_norm_backward(rec, x, c4, s8, c4, {}), Error);  // dy shape
+  EXPECT_THROW(ops::batch_norm_backward(rec, x, c4, c4, s8, c4, ops::Activation::none, {}),
+               Error);  // dy shape
+  EXPECT_THROW(ops::batch_norm_backward(rec, x, c4, c3, s8, x, ops::Activation::none, {}),
+               Error);  // beta size
+  EXPECT_THROW(ops::batch_norm_forward_train(rec, x, c4, c4, Tensor(), Tensor(), {}, y, s8, c4),
+               Error);  // num_batches_tracked is one value
 }
 
 // nn::batch_norm on the tape: y = bn(x) (training, batch statistics), loss = mse(y, t); d loss / d x,

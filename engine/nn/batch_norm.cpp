@@ -1,13 +1,12 @@
 #include "engine/nn/batch_norm.h"
 
-#include "engine/ops/elementwise.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::nn {
 
 Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& gamma,
                   const Parameter& beta, const Tensor& running_mean, const Tensor& running_var,
-                  const ops::BatchNormParams& params, bool training) {
+                  const ops::BatchNormParams& params, bool training, const Tensor& num_batches_tracked) {
   if (!gamma.value.defined() || !beta.value.defined())
     throw Error("batch_norm: parameters '" + gamma.name + "' / '" + beta.name + "' are not materialised");
   if (x.rank() < 2)
@@ -19,12 +18,14 @@ Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Paramete
   }
   const int64_t c = x.dim(x.rank() - 1);
   const Tensor stats = Tensor::empty(x.context(), {2 * c}, DType::f32, gamma.name + ".stats");
-  ops::batch_norm_forward_train(rec, x, gamma.value, beta.value, running_mean, running_var, params, y, stats);
+  ops::batch_norm_forward_train(rec, x, gamma.value, beta.value, running_mean, running_var, params, y, stats,
+                                num_batches_tracked);
   if (!tape) return y;
   const bool wx = tape->requires_grad(x), wg = tape->requires_grad(gamma.value),
              wb = tape->requires_grad(beta.value);
   if (!wx && !wg && !wb) return y;
   const Tensor g = gamma.value, b = beta.value;
+  const ops::Activation act = params.activation;
   tape->record("batch_norm " + gamma.name, {y}, [=](vk::Recorder& r, Tape& t) {
     const Tensor* dy = t.find_grad(y);
     if (!dy) throw Error("tape: batch_norm backward ran without a gradient for its output");
@@ -36,7 +37,7 @@ Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Paramete
     if (wx) grads.dx = target(x);
     if (wg) grads.dgamma = target(g);
     if (wb) grads.dbeta = target(b);
-    ops::batch_norm_backward(r, x, g, stats, *dy, grads);
+    ops::batch_norm_backward(r, x, g, b, stats, *dy, act, grads);
   });
   return y;
 }
@@ -57,10 +58,8 @@ Tensor BatchNorm::forward(vk::Recorder& rec, const Tensor& x, Tape* tape) const 
   if (x.rank() >= 1 && x.numel() <= channels())
     throw Error("batch norm '" + weight_->name + "': training needs more than one value per channel, x '" +
                 x.name() + "' is " + shape_string(x.shape()));
-  const Tensor y =
-      batch_norm(rec, tape, x, *weight_, *bias_, running_mean_->value, running_var_->value, params_, true);
-  const Tensor& count = num_batches_tracked_->value;
-  ops::scale_shift(rec, count, count, 1.0f, 1.0f);  // in place
+  const Tensor y = batch_norm(rec, tape, x, *weight_, *bias_, running_mean_->value, running_var_->value,
+                              params_, true, num_batches_tracked_->value);
   arena().touch();
   return y;
 }

@@ -10,7 +10,8 @@
 // 2^24). In training() the forward normalises with the batch statistics over all rows (N H W), updates
 // running_mean / running_var with the momentum (running_var takes the unbiased variance, the
 // normalisation the biased one, as torch), adds 1 to num_batches_tracked and touch()es the arena; in
-// eval it normalises with the running statistics.
+// eval it normalises with the running statistics. params.activation (none by default: torch's module)
+// is applied to the output in the same pass.
 #pragma once
 
 #include <cstdint>
@@ -23,10 +24,13 @@
 
 namespace uniplane::nn {
 
-// running_mean / running_var: C values each, updated in training (pass undefined tensors to skip that).
+// y = params.activation(batch norm of x), the activation fused (forward and backward).
+// running_mean / running_var: C values each, updated in training (pass undefined tensors to skip that);
+// num_batches_tracked (one value, optional) gets 1 added in training, in the statistics dispatch.
 Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& gamma,
                   const Parameter& beta, const Tensor& running_mean, const Tensor& running_var,
-                  const ops::BatchNormParams& params, bool training);
+                  const ops::BatchNormParams& params, bool training,
+                  const Tensor& num_batches_tracked = Tensor());
 
 class BatchNorm : public Module {
  public:

@@ -1,10 +1,12 @@
 #include "engine/ops/batch_norm.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "engine/ops/aliasing.h"
 #include "engine/ops/op_util.h"
+#include "engine/ops/rows.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline_cache.h"
 
@@ -12,10 +14,12 @@ namespace uniplane::ops {
 
 namespace {
 
-constexpr uint32_t kRowsPerChunk = 256;
+constexpr uint32_t kMinRowsPerChunk = 256;
 
 struct Dims {
   uint32_t m, c;
+  bool vec4() const { return c % 4 == 0; }
+  uint32_t width() const { return vec4() ? 4 : 1; }  // channels per invocation
 };
 
 Dims dims_of(const Tensor& x, const std::string& op) {
@@ -38,39 +42,65 @@ const vk::Pipeline& pipeline(vk::Context& ctx, const char* shader, vk::SpecConst
   return ctx.pipelines().get(shader, spec.set(0, kLocal1D));
 }
 
-// Per-channel sums of `width` C values over the rows: partials of kRowsPerChunk rows, then column_sum.
-void channel_sums(vk::Recorder& rec, uint32_t mode, const Tensor& x, const Tensor& dy, const Tensor& s,
-                  Dims d, const Tensor& out, const std::string& op) {
+// The row passes come as a vec4 shader (C % 4 == 0) and a scalar one (any C).
+const vk::Pipeline& row_pipeline(vk::Context& ctx, const char* pass, Dims d, Activation act,
+                                 vk::SpecConstants spec = {}) {
+  const std::string name = std::string("norm/batch_") + pass + (d.vec4() ? "_vec4" : "_scalar");
+  return ctx.pipelines().get(name, spec.set(0, kLocal1D).set(1, uint32_t(act)));
+}
+
+// Rows per chunk of the statistics pass: at least kMinRowsPerChunk, more where the finalisation's two
+// walks over the chunks would pass the device's loop limit; the chunk pass walks a chunk twice.
+struct Chunks {
+  uint32_t rows, count;
+};
+
+Chunks chunks_of(const vk::DeviceCaps& caps, uint32_t m, const std::string& op) {
+  const uint64_t limit = loop_iteration_limit(caps);
+  const uint64_t max_chunks = std::max<uint64_t>(limit / 2, 1);
+  const uint32_t rows = std::max<uint32_t>(kMinRowsPerChunk, div_up(m, max_chunks));
+  require(2 * uint64_t(rows) <= limit, op,
+          std::to_string(m) + " rows are too many for this device's loop limit (" + std::to_string(limit) +
+              " iterations per invocation)");
+  return {rows, div_up(m, rows)};
+}
+
+struct FinalizePush {
+  uint32_t m, c, chunks, rows;
+  float eps, momentum;
+  uint32_t flags;
+};
+
+// Chunk partials (batch_stats, mode 0 forward / 1 backward) into a chunks x 2C tensor.
+Tensor chunk_stats(vk::Recorder& rec, uint32_t mode, const Tensor& x, const Tensor& dy, const Tensor& stats,
+                   const Tensor& gamma, const Tensor& beta, Activation act, Dims d, Chunks k,
+                   const std::string& op) {
   vk::Context& ctx = x.context();
-  const uint32_t chunks = div_up(d.m, kRowsPerChunk), width = mode == 2 ? 2 : 1;
-  const Tensor part =
-      Tensor::empty(ctx, {int64_t(chunks), int64_t(width * d.c)}, DType::f32, op + ".partials");
+  const Tensor part = Tensor::empty(ctx, {int64_t(k.count), 2 * int64_t(d.c)}, DType::f32, op + ".partials");
   struct {
-    uint32_t m, c, chunks;
-  } push{d.m, d.c, chunks};
+    uint32_t m, cv, chunks, rows;
+  } push{d.m, d.c / d.width(), k.count, k.rows};
   const double n = double(d.m) * d.c;
-  rec.dispatch(pipeline(ctx, "norm/batch_partials", vk::SpecConstants().set(1, mode).set(2, kRowsPerChunk)),
-               {x.arg(), (mode == 2 ? dy : x).arg(), (mode == 0 ? x : s).arg(), part.arg()}, push,
-               grid_1d(uint64_t(chunks) * d.c),
-               {op + " partials", shape_string(x.shape()), (mode == 0 ? 1.0 : 3.0) * n,
-                4.0 * n * (mode == 2 ? 2 : 1)});
-  struct {
-    uint32_t chunks, cols, accumulate;
-  } push2{chunks, width * d.c, 0};
-  rec.dispatch(ctx.pipelines().get("linear/column_sum", vk::SpecConstants().set(0, kLocal1D)),
-               {part.arg(), out.arg()}, push2, grid_1d(width * d.c),
-               {op + " column_sum", std::to_string(chunks) + "x" + std::to_string(width * d.c),
-                double(chunks) * width * d.c, 4.0 * double(chunks + 1) * width * d.c});
+  const Tensor& bound = mode == 0 ? x : dy;  // inputs the forward does not read are bound, unused
+  rec.dispatch(
+      row_pipeline(ctx, "stats", d, mode == 0 ? Activation::none : act, vk::SpecConstants().set(2, mode)),
+      {x.arg(), bound.arg(), (mode == 0 ? x : stats).arg(), (mode == 0 ? x : gamma).arg(),
+       (mode == 0 ? x : beta).arg(), part.arg()},
+      push, grid_1d(uint64_t(k.count) * push.cv),
+      {op + " chunk_stats", shape_string(x.shape()), (mode == 0 ? 4.0 : 6.0) * n,
+       4.0 * n * (mode == 0 ? 1 : 2) + 8.0 * k.count * d.c});
+  return part;
 }
 
 void apply(vk::Recorder& rec, const Tensor& x, const Tensor& stats, const Tensor& gamma, const Tensor& beta,
-           Dims d, const Tensor& y, const std::string& op) {
+           Dims d, Activation act, const Tensor& y, const std::string& op) {
   struct {
-    uint32_t n, c;
-  } push{d.m * d.c, d.c};
-  rec.dispatch(pipeline(x.context(), "norm/batch_apply", vk::SpecConstants()),
+    uint32_t n, cv;
+  } push{d.m * d.c / d.width(), d.c / d.width()};
+  const double n = double(d.m) * d.c;
+  rec.dispatch(row_pipeline(x.context(), "apply", d, act),
                {x.arg(), stats.arg(), gamma.arg(), beta.arg(), y.arg()}, push, grid_1d(push.n),
-               {op + " apply", shape_string(x.shape()), 3.0 * push.n, 8.0 * push.n});
+               {op + " apply", shape_string(x.shape()), (act == Activation::none ? 3.0 : 4.0) * n, 8.0 * n});
 }
 
 void check_forward(const Tensor& x, const Tensor& gamma, const Tensor& beta, const Tensor& y, Dims d,
@@ -90,7 +120,7 @@ void check_forward(const Tensor& x, const Tensor& gamma, const Tensor& beta, con
 
 void batch_norm_forward_train(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                               const Tensor& running_mean, const Tensor& running_var, const BatchNormParams& p,
-                              const Tensor& y, const Tensor& stats) {
+                              const Tensor& y, const Tensor& stats, const Tensor& num_batches_tracked) {
   const std::string op = "batch_norm";
   const Dims d = dims_of(x, op);
   check_forward(x, gamma, beta, y, d, p, op);
@@ -100,22 +130,28 @@ void batch_norm_forward_train(vk::Recorder& rec, const Tensor& x, const Tensor& 
     require_vector(running_mean, d.c, op, "running_mean");
     require_vector(running_var, d.c, op, "running_var");
   }
+  if (num_batches_tracked.defined()) require_vector(num_batches_tracked, 1, op, "num_batches_tracked");
   require(d.m > 0, op, "x '" + x.name() + "' has no rows: batch statistics need at least one");
   vk::Context& ctx = x.context();
-  const Tensor sum_x = Tensor::empty(ctx, {int64_t(d.c)}, DType::f32, "bn.sum_x");
-  const Tensor sum_sq = Tensor::empty(ctx, {int64_t(d.c)}, DType::f32, "bn.sum_sq");
-  channel_sums(rec, 0, x, Tensor(), Tensor(), d, sum_x, op);
-  channel_sums(rec, 1, x, Tensor(), sum_x, d, sum_sq, op);
-  struct {
-    uint32_t m, c;
-    float eps, momentum;
-  } push{d.m, d.c, p.eps, p.momentum};
-  const Tensor& rm = update ? running_mean : sum_x;  // bound, unused without the update
-  const Tensor& rv = update ? running_var : sum_sq;
-  rec.dispatch(pipeline(ctx, "norm/batch_finalize", vk::SpecConstants().set(1, 0u).set(2, update ? 1u : 0u)),
-               {sum_x.arg(), sum_sq.arg(), rm.arg(), rv.arg(), stats.arg()}, push, grid_1d(d.c),
-               {op + " finalize", std::to_string(d.c), 8.0 * d.c, 32.0 * d.c});
-  apply(rec, x, stats, gamma, beta, d, y, op);
+  const Chunks k = chunks_of(ctx.caps(), d.m, op);
+  const Tensor part =
+      chunk_stats(rec, 0, x, Tensor(), Tensor(), Tensor(), Tensor(), Activation::none, d, k, op);
+  const FinalizePush push{d.m,
+                          d.c,
+                          k.count,
+                          k.rows,
+                          p.eps,
+                          p.momentum,
+                          (update ? 1u : 0u) | (num_batches_tracked.defined() ? 2u : 0u)};
+  const Tensor& rm = update ? running_mean : stats;  // bound, unused without the update
+  const Tensor& rv = update ? running_var : stats;
+  const Tensor& count = num_batches_tracked.defined() ? num_batches_tracked : stats;
+  rec.dispatch(
+      ctx.pipelines().get("norm/batch_finalize", vk::SpecConstants().set(0, kLocal1D).set(1, 0u)),
+      {part.arg(), rm.arg(), rv.arg(), count.arg(), stats.arg(), stats.arg(), stats.arg(), stats.arg()}, push,
+      grid_1d(d.c),
+      {op + " finalize", std::to_string(d.c), 6.0 * k.count * d.c, 8.0 * k.count * d.c + 24.0 * d.c});
+  apply(rec, x, stats, gamma, beta, d, p.activation, y, op);
 }
 
 void batch_norm_forward_eval(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
@@ -129,21 +165,20 @@ void batch_norm_forward_eval(vk::Recorder& rec, const Tensor& x, const Tensor& g
   if (d.m == 0) return;
   vk::Context& ctx = x.context();
   const Tensor stats = Tensor::empty(ctx, {int64_t(2 * d.c)}, DType::f32, "bn.stats");
-  struct {
-    uint32_t m, c;
-    float eps, momentum;
-  } push{d.m, d.c, p.eps, p.momentum};
-  rec.dispatch(pipeline(ctx, "norm/batch_finalize", vk::SpecConstants().set(1, 1u).set(2, 0u)),
-               {running_mean.arg(), running_var.arg(), running_mean.arg(), running_var.arg(), stats.arg()},
+  const FinalizePush push{d.m, d.c, 0, 0, p.eps, p.momentum, 0};
+  rec.dispatch(ctx.pipelines().get("norm/batch_finalize", vk::SpecConstants().set(0, kLocal1D).set(1, 1u)),
+               {stats.arg(), running_mean.arg(), running_var.arg(), stats.arg(), stats.arg(), stats.arg(),
+                stats.arg(), stats.arg()},
                push, grid_1d(d.c), {op + " finalize", std::to_string(d.c), 2.0 * d.c, 16.0 * d.c});
-  apply(rec, x, stats, gamma, beta, d, y, op);
+  apply(rec, x, stats, gamma, beta, d, p.activation, y, op);
 }
 
-void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& stats,
-                         const Tensor& dy, const BatchNormGrads& g) {
+void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                         const Tensor& stats, const Tensor& dy, Activation act, const BatchNormGrads& g) {
   const std::string op = "batch_norm_backward";
   const Dims d = dims_of(x, op);
   require_vector(gamma, d.c, op, "gamma");
+  require_vector(beta, d.c, op, "beta");
   require_vector(stats, 2 * d.c, op, "stats");
   require(dy.defined() && dy.shape() == x.shape(), op, "dy must have x's shape " + shape_string(x.shape()));
   require_dtype(dy, DType::f32, op);
@@ -157,31 +192,30 @@ void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
   if (g.dbeta.tensor.defined()) require_vector(g.dbeta.tensor, d.c, op, "dbeta");
   if (d.m == 0) return;
   vk::Context& ctx = x.context();
+  const Chunks k = chunks_of(ctx.caps(), d.m, op);
+  const Tensor part = chunk_stats(rec, 1, x, dy, stats, gamma, beta, act, d, k, op);
   const Tensor sums = Tensor::empty(ctx, {int64_t(2 * d.c)}, DType::f32, "bn.dsums");
-  channel_sums(rec, 2, x, dy, stats, d, sums, op);
-  const auto& p = [&](uint32_t param_grads) -> const vk::Pipeline& {
-    return pipeline(ctx, "norm/batch_backward", vk::SpecConstants().set(1, param_grads));
-  };
+  const uint32_t flags = (g.dgamma.tensor.defined() ? 4u : 0u) | (g.dbeta.tensor.defined() ? 8u : 0u) |
+                         (g.dgamma.accumulate ? 16u : 0u) | (g.dbeta.accumulate ? 32u : 0u);
+  const FinalizePush push{d.m, d.c, k.count, k.rows, 0.0f, 0.0f, flags};
+  const Tensor& dg = g.dgamma.tensor.defined() ? g.dgamma.tensor : sums;  // bound, unused when not wanted
+  const Tensor& db = g.dbeta.tensor.defined() ? g.dbeta.tensor : sums;
+  rec.dispatch(
+      ctx.pipelines().get("norm/batch_finalize", vk::SpecConstants().set(0, kLocal1D).set(1, 2u)),
+      {part.arg(), stats.arg(), stats.arg(), stats.arg(), stats.arg(), sums.arg(), dg.arg(), db.arg()}, push,
+      grid_1d(d.c),
+      {op + " finalize", std::to_string(d.c), 2.0 * k.count * d.c, 8.0 * k.count * d.c + 24.0 * d.c});
+  if (!g.dx.tensor.defined()) return;
   struct {
-    uint32_t n, m, c, flags;
-  } push{d.m * d.c, d.m, d.c, 0};
-  if (g.dgamma.tensor.defined() || g.dbeta.tensor.defined()) {
-    push.flags = (g.dgamma.accumulate ? 1u : 0u) | (g.dbeta.accumulate ? 2u : 0u) |
-                 (g.dgamma.tensor.defined() ? 4u : 0u) | (g.dbeta.tensor.defined() ? 8u : 0u);
-    const Tensor& dg = g.dgamma.tensor.defined() ? g.dgamma.tensor : g.dbeta.tensor;
-    const Tensor& db = g.dbeta.tensor.defined() ? g.dbeta.tensor : g.dgamma.tensor;
-    rec.dispatch(p(1),
-                 {x.arg(), dy.arg(), stats.arg(), sums.arg(), gamma.arg(), dg.arg(), dg.arg(), db.arg()},
-                 push, grid_1d(d.c), {op + " param_grads", std::to_string(d.c), 1.0 * d.c, 24.0 * d.c});
-  }
-  if (g.dx.tensor.defined()) {
-    push.flags = g.dx.accumulate ? 1u : 0u;
-    const Tensor& dx = g.dx.tensor;
-    rec.dispatch(
-        p(0), {x.arg(), dy.arg(), stats.arg(), sums.arg(), gamma.arg(), dx.arg(), dx.arg(), dx.arg()}, push,
-        grid_1d(push.n),
-        {op + " dx", shape_string(x.shape()), 9.0 * push.n, 4.0 * push.n * (g.dx.accumulate ? 4 : 3)});
-  }
+    uint32_t n, cv, m, accumulate;
+  } dx_push{d.m * d.c / d.width(), d.c / d.width(), d.m, g.dx.accumulate ? 1u : 0u};
+  const Tensor& dx = g.dx.tensor;
+  const double n = double(d.m) * d.c;
+  rec.dispatch(row_pipeline(ctx, "dx", d, act),
+               {x.arg(), dy.arg(), stats.arg(), sums.arg(), gamma.arg(), beta.arg(), dx.arg()}, dx_push,
+               grid_1d(dx_push.n),
+               {op + " dx", shape_string(x.shape()), (act == Activation::none ? 9.0 : 12.0) * n,
+                4.0 * n * (g.dx.accumulate ? 4 : 3)});
 }
 
 void batch_norm_fold(vk::Recorder& rec, const Tensor& weight, const Tensor& bias, const Tensor& gamma,

@@ -14,13 +14,22 @@
 // (BatchNorm2d in train mode over the 9 views); fine-tuning from ImageNet weights can instead freeze
 // the statistics. host/backbone trains with batch statistics and folds the running ones at inference.
 //
-// Deterministic: per-channel sums are fixed 256-row partials added in order (linear/column_sum); the
-// variance is two-pass (sum of (x - mean)^2), not E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the
-// forward's output that the backward reuses.
+// Deterministic: per-channel statistics are fixed chunks of >= 256 rows (a chunk's mean and its sum of
+// squared deviations, two passes over the cached chunk) combined in order by the finalisation (Chan et
+// al.'s formula), never E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the forward's output that the
+// backward reuses.
+//
+// Fused activation: BatchNormParams::activation is applied to the normalised values in the same pass
+// (conv -> BN -> ReLU is one write of the activation), and the backward masks dy by the activation's
+// derivative at its recomputed input, so no separate activation pass or tensor exists. A training step
+// is three dispatches forward (chunk statistics, finalise, apply) and three backward (chunk sums of dh and
+// dh (x - mean), finalise with dgamma / dbeta, dx); the row passes read four channels per invocation
+// when C % 4 == 0.
 #pragma once
 
 #include <vector>
 
+#include "engine/ops/activation.h"
 #include "engine/ops/linear.h"
 #include "engine/tensor.h"
 
@@ -28,16 +37,19 @@ namespace uniplane::ops {
 
 struct BatchNormParams {
   float eps = 1e-5f;
-  float momentum = 0.1f;  // torch's default; torchvision's MNASNet uses 1 - 0.9997
+  float momentum = 0.1f;                     // torch's default; torchvision's MNASNet uses 1 - 0.9997
+  Activation activation = Activation::none;  // applied after the normalisation, in the same pass
 };
 
-// Training forward. running_mean / running_var (C) are updated when defined (both or neither).
+// Training forward, y = act(batch norm of x). running_mean / running_var (C) are updated when defined
+// (both or neither); num_batches_tracked (one value), when defined, gets 1 added in the same dispatch.
 // stats (2C) receives mean and rstd for the backward. y may not alias x.
 void batch_norm_forward_train(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                               const Tensor& running_mean, const Tensor& running_var, const BatchNormParams& p,
-                              const Tensor& y, const Tensor& stats);
+                              const Tensor& y, const Tensor& stats,
+                              const Tensor& num_batches_tracked = Tensor());
 
-// Inference forward with the running statistics.
+// Inference forward with the running statistics, y = act(batch norm of x).
 void batch_norm_forward_eval(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
                              const Tensor& running_mean, const Tensor& running_var, const BatchNormParams& p,
                              const Tensor& y);
@@ -46,9 +58,10 @@ struct BatchNormGrads {
   GradOut dx, dgamma, dbeta;  // undefined tensors are not computed
 };
 
-// Backward of the training forward (batch statistics): stats is that forward's output.
-void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& stats,
-                         const Tensor& dy, const BatchNormGrads& grads);
+// Backward of the training forward (batch statistics) with activation act (that forward's
+// p.activation): x, gamma, beta the forward's inputs, stats its output, dy the gradient of y.
+void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma, const Tensor& beta,
+                         const Tensor& stats, const Tensor& dy, Activation act, const BatchNormGrads& grads);
 
 // Folds inference batch norm into the preceding convolution on the GPU, in float (the formula of
 // fold_batch_norm below): weight Cout x (anything), bias Cout or undefined (none); folded_weight has

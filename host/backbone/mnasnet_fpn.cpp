@@ -15,6 +15,12 @@ namespace {
 
 using ops::Activation;
 
+// The norm applies the unit's activation in its own pass (training; eval fuses it into the conv).
+ops::BatchNormParams with_activation(ops::BatchNormParams bn, Activation act) {
+  bn.activation = act;
+  return bn;
+}
+
 nn::Init he_normal(int64_t fan_in) {
   nn::Init init = nn::Init::kaiming_normal();
   init.fan_in = fan_in;
@@ -64,7 +70,7 @@ ConvBnAct::ConvBnAct(nn::Module& parent, const std::string& conv_name, const std
                      Activation act, const ops::BatchNormParams& bn)
     : conv_(&parent.add_module<ConvUnit>(conv_name, cin, cout, kernel, stride, groups, false,
                                          Activation::none)),
-      bn_(&parent.add_module<nn::BatchNorm>(bn_name, cout, bn)),
+      bn_(&parent.add_module<nn::BatchNorm>(bn_name, cout, with_activation(bn, act))),
       act_(act) {}
 
 void ConvBnAct::fold(vk::Recorder& rec) const {
@@ -82,10 +88,7 @@ void ConvBnAct::fold(vk::Recorder& rec) const {
 }
 
 Tensor ConvBnAct::forward(vk::Recorder& rec, const Tensor& x, nn::Tape* tape) const {
-  if (bn_->training()) {
-    const Tensor h = bn_->forward(rec, conv_->forward(rec, x, tape), tape);
-    return act_ == Activation::none ? h : nn::activation(rec, tape, h, act_);
-  }
+  if (bn_->training()) return bn_->forward(rec, conv_->forward(rec, x, tape), tape);
   if (tape && (tape->requires_grad(x) || tape->requires_grad(conv_->weight().value)))
     throw Error("backbone: '" + conv_->weight().name +
                 "' is in eval mode (batch norm folded into the conv), which has no backward; call train()");

@@ -14,7 +14,7 @@
 //        t = up2(t) + inner2(conv0)     (1x1 d2->d4, bias);   fine = out3(t) (3x3 d4->d2, no bias)
 //
 // Batch norm: every conv of the MNASNet part is followed by a BatchNorm2d in torchvision, and here too
-// (ConvBnAct: conv without bias -> nn::BatchNorm -> activation). train(): the norms use the batch
+// (ConvBnAct: conv without bias -> nn::BatchNorm, activation fused). train(): the norms use the batch
 // statistics over N H W and update their running statistics (torch's momentum rule; momentum from the
 // config); eval(): the running statistics are folded into the convs (ops::batch_norm_fold), so
 // inference runs one fused conv per layer. The folded weights are cached and refolded when the arena's
@@ -71,9 +71,10 @@ class ConvUnit : public nn::Module {
 };
 
 // torchvision's Conv2d(bias=False), BatchNorm2d, activation: the conv and the norm are sibling modules of
-// `parent` (named e.g. "0" and "1"). Training: conv -> batch norm (batch statistics) -> activation, on the
-// tape. Eval: one conv with the folded weights and the activation fused; refolds (recorded into the
-// forward's recorder) when the arena's version() differs from the one last folded at.
+// `parent` (named e.g. "0" and "1"). Training: conv -> batch norm (batch statistics) with the activation
+// fused into the norm's passes, on the tape. Eval: one conv with the folded weights and the activation
+// fused; refolds (recorded into the forward's recorder) when the arena's version() differs from the one
+// last folded at.
 class ConvBnAct {
  public:
   ConvBnAct(nn::Module& parent, const std::string& conv_name, const std::string& bn_name, int64_t cin,
