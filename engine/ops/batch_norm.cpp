@@ -15,6 +15,7 @@ namespace uniplane::ops {
 namespace {
 
 constexpr uint32_t kMinRowsPerChunk = 256;
+constexpr uint32_t kRowsPerInvocation = 16;  // apply and dx: one channel group over this many rows
 
 struct Dims {
   uint32_t m, c;
@@ -95,11 +96,12 @@ Tensor chunk_stats(vk::Recorder& rec, uint32_t mode, const Tensor& x, const Tens
 void apply(vk::Recorder& rec, const Tensor& x, const Tensor& stats, const Tensor& gamma, const Tensor& beta,
            Dims d, Activation act, const Tensor& y, const std::string& op) {
   struct {
-    uint32_t n, cv;
-  } push{d.m * d.c / d.width(), d.c / d.width()};
+    uint32_t m, cv, blocks;
+  } push{d.m, d.c / d.width(), div_up(d.m, kRowsPerInvocation)};
   const double n = double(d.m) * d.c;
-  rec.dispatch(row_pipeline(x.context(), "apply", d, act),
-               {x.arg(), stats.arg(), gamma.arg(), beta.arg(), y.arg()}, push, grid_1d(push.n),
+  rec.dispatch(row_pipeline(x.context(), "apply", d, act, vk::SpecConstants().set(2, kRowsPerInvocation)),
+               {x.arg(), stats.arg(), gamma.arg(), beta.arg(), y.arg()}, push,
+               grid_1d(uint64_t(push.blocks) * push.cv),
                {op + " apply", shape_string(x.shape()), (act == Activation::none ? 3.0 : 4.0) * n, 8.0 * n});
 }
 
@@ -207,13 +209,13 @@ void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
       {op + " finalize", std::to_string(d.c), 2.0 * k.count * d.c, 8.0 * k.count * d.c + 24.0 * d.c});
   if (!g.dx.tensor.defined()) return;
   struct {
-    uint32_t n, cv, m, accumulate;
-  } dx_push{d.m * d.c / d.width(), d.c / d.width(), d.m, g.dx.accumulate ? 1u : 0u};
+    uint32_t m, cv, blocks, accumulate;
+  } dx_push{d.m, d.c / d.width(), div_up(d.m, kRowsPerInvocation), g.dx.accumulate ? 1u : 0u};
   const Tensor& dx = g.dx.tensor;
   const double n = double(d.m) * d.c;
-  rec.dispatch(row_pipeline(ctx, "dx", d, act),
+  rec.dispatch(row_pipeline(ctx, "dx", d, act, vk::SpecConstants().set(2, kRowsPerInvocation)),
                {x.arg(), dy.arg(), stats.arg(), sums.arg(), gamma.arg(), beta.arg(), dx.arg()}, dx_push,
-               grid_1d(dx_push.n),
+               grid_1d(uint64_t(dx_push.blocks) * dx_push.cv),
                {op + " dx", shape_string(x.shape()), (act == Activation::none ? 9.0 : 12.0) * n,
                 4.0 * n * (g.dx.accumulate ? 4 : 3)});
 }

@@ -1,4 +1,5 @@
-// Batch-statistics backward to x, one BN_T per invocation, with S1 = sum dh and S2 = sum dh (x - mean)
+// Batch-statistics backward to x, one channel group (BN_T) over ROWS rows per invocation (as
+// batch_apply.glsl), with S1 = sum dh and S2 = sum dh (x - mean)
 // per channel (batch_finalize MODE 2), xhat = (x - mean) rstd and dh = dy act'(gamma xhat + beta) (the
 // fused activation's mask, recomputed as batch_stats MODE 1 does):
 //   dx = gamma rstd (dh - S1 / M - xhat rstd S2 / M), added to dx when p.accumulate.
@@ -11,17 +12,24 @@ layout(std430, binding = 3) readonly buffer S { BN_T sums[]; };
 layout(std430, binding = 4) readonly buffer G { BN_T gamma[]; };
 layout(std430, binding = 5) readonly buffer B { BN_T beta[]; };
 layout(std430, binding = 6) buffer DX { BN_T dx[]; };
-// n, cv: element and channel counts in units of BN_T; m rows.
-layout(push_constant) uniform Push { uint n, cv, m, accumulate; } p;
+layout(constant_id = 2) const uint ROWS = 16;
+// m rows, cv channels in units of BN_T, blocks = ceil(m / ROWS).
+layout(push_constant) uniform Push { uint m, cv, blocks, accumulate; } p;
 void main() {
-  uint e = global_index();
-  if (e >= p.n) return;
-  uint g = e % p.cv;
-  BN_T rstd = stats[p.cv + g], ga = gamma[g];
+  uint id = global_index();
+  if (id >= p.blocks * p.cv) return;
+  uint g = id % p.cv;
+  uint r0 = (id / p.cv) * ROWS;
+  uint r1 = min(r0 + ROWS, p.m);
+  BN_T mean = stats[g], rstd = stats[p.cv + g], ga = gamma[g], be = ACT != ACT_NONE ? beta[g] : BN_T(0.0);
   float inv_m = 1.0 / float(p.m);
-  BN_T xhat = (x[e] - stats[g]) * rstd;
-  BN_T d = dy[e];
-  if (ACT != ACT_NONE) d *= bn_act_grad(ga * xhat + beta[g]);
-  BN_T v = ga * rstd * (d - sums[g] * inv_m - xhat * rstd * sums[p.cv + g] * inv_m);
-  dx[e] = p.accumulate != 0u ? dx[e] + v : v;
+  BN_T s1 = sums[g] * inv_m, s2 = rstd * sums[p.cv + g] * inv_m, scale = ga * rstd;
+  for (uint r = r0; r < r1; ++r) {
+    uint e = r * p.cv + g;
+    BN_T xhat = (x[e] - mean) * rstd;
+    BN_T d = dy[e];
+    if (ACT != ACT_NONE) d *= bn_act_grad(ga * xhat + be);
+    BN_T v = scale * (d - s1 - xhat * s2);
+    dx[e] = p.accumulate != 0u ? dx[e] + v : v;
+  }
 }
