@@ -4,7 +4,7 @@
 // accumulate) against the analytic reference of bn's backward applied to dy act'(h) and against central
 // differences of the double forward, and nn::batch_norm's tape gradients with the activation.
 //
-// Shapes: odd C (scalar shaders) and C % 4 == 0 (vec4 shaders), rows across the 256-row chunks. gamma in
+// Shapes: odd C (scalar shaders) and C % 4 == 0 (vec4 shaders), rows across the 64-row chunks. gamma in
 // [2, 3.5] and beta in [0.5, 2.5] put h = gamma xhat + beta on both sides of relu's kink and of relu6's
 // two; every case takes the first seed whose h populates each region and keeps 1e-4 away from the
 // kinks (nearer, the float and double masks, and a difference step of 1e-5, could straddle one).

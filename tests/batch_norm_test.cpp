@@ -1,5 +1,5 @@
 // ops::batch_norm_* against the double references (tests/reference/batch_norm.h) on fixed seeds and odd
-// sizes (row counts below, at and across the 256-row chunks; inputs offset by 3 and scaled by 2 so a
+// sizes (row counts below, at and across the 64-row chunks; inputs offset by 3 and scaled by 2 so a
 // one-pass E[x^2] - E[x]^2 variance would lose digits), the running-statistics update, inference, the
 // backward (overwrite and accumulate) and central finite differences of the double forward, the fold
 // into a convolution (host and GPU), nn::batch_norm's tape gradients, and the nn::BatchNorm module (names,
@@ -60,7 +60,7 @@ struct Case {
   int64_t c() const { return shape.back(); }
 };
 
-// C % 4 == 0 takes the vec4 shaders, other C the scalar ones; 297 and 600 rows cross the 256-row chunks.
+// C % 4 == 0 takes the vec4 shaders, other C the scalar ones; 297 and 600 rows cross several chunks.
 const Case kCases[] = {{{2, 5, 7, 3}}, {{1, 256, 5}},   {{3, 9, 11, 13}}, {{1, 1, 600, 1}},
                        {{1, 1}},       {{3, 9, 11, 8}}, {{1, 2, 300, 4}}, {{1, 3, 12}}};
 

@@ -14,7 +14,7 @@ namespace uniplane::ops {
 
 namespace {
 
-constexpr uint32_t kMinRowsPerChunk = 256;
+constexpr uint32_t kMinRowsPerChunk = 64;
 constexpr uint32_t kRowsPerInvocation = 16;  // apply and dx: one channel group over this many rows
 
 struct Dims {
@@ -51,7 +51,7 @@ const vk::Pipeline& row_pipeline(vk::Context& ctx, const char* pass, Dims d, Act
 }
 
 // Rows per chunk of the statistics pass: at least kMinRowsPerChunk, more where the finalisation's two
-// walks over the chunks would pass the device's loop limit; the chunk pass walks a chunk twice.
+// walks over the chunks would pass the device's loop limit.
 struct Chunks {
   uint32_t rows, count;
 };
@@ -60,7 +60,7 @@ Chunks chunks_of(const vk::DeviceCaps& caps, uint32_t m, const std::string& op) 
   const uint64_t limit = loop_iteration_limit(caps);
   const uint64_t max_chunks = std::max<uint64_t>(limit / 2, 1);
   const uint32_t rows = std::max<uint32_t>(kMinRowsPerChunk, div_up(m, max_chunks));
-  require(2 * uint64_t(rows) <= limit, op,
+  require(uint64_t(rows) <= limit, op,
           std::to_string(m) + " rows are too many for this device's loop limit (" + std::to_string(limit) +
               " iterations per invocation)");
   return {rows, div_up(m, rows)};

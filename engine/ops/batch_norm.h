@@ -14,9 +14,9 @@
 // (BatchNorm2d in train mode over the 9 views); fine-tuning from ImageNet weights can instead freeze
 // the statistics. host/backbone trains with batch statistics and folds the running ones at inference.
 //
-// Deterministic: per-channel statistics are fixed chunks of >= 256 rows (a chunk's mean and its sum of
-// squared deviations, two passes over the cached chunk) combined in order by the finalisation (Chan et
-// al.'s formula), never E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the forward's output that the
+// Deterministic: per-channel statistics are fixed chunks of >= 64 rows (a chunk's mean and its sum of
+// squared deviations, from sums shifted by the chunk's first row) combined in order by the finalisation
+// (Chan et al.'s formula), never E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the forward's output that the
 // backward reuses.
 //
 // Fused activation: BatchNormParams::activation is applied to the normalised values in the same pass

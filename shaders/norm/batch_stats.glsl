@@ -1,14 +1,13 @@
 // Per-chunk statistics of x (M x C, channels last) over a chunk of at most p.rows rows, one (chunk,
 // channel group) per invocation; neighbouring invocations take neighbouring channel groups of the same
 // rows, so a subgroup reads whole contiguous row segments. part is chunks x 2C (first C, then C).
-//   MODE 0 (forward): part[k, c] = mean of the chunk's x, part[k, C + c] = sum (x - chunk mean)^2 (two
-//     passes over the chunk, which stays in cache: no E[x^2] - E[x]^2 cancellation); batch_finalize
-//     combines the chunks in order (Chan et al.'s pairwise formula).
+//   MODE 0 (forward): part[k, c] = mean of the chunk's x, part[k, C + c] = sum (x - chunk mean)^2, from
+//     the sums of x - shift over the chunk (shift = its first row: no E[x^2] - E[x]^2 cancellation);
+//     batch_finalize combines the chunks in order (Chan et al.'s formula).
 //   MODE 1 (backward): with dh = dy act'(h), h = gamma (x - mean) rstd + beta the fused activation's
 //     input recomputed from x (dh = dy without one), part[k, c] = sum dh, part[k, C + c] =
 //     sum dh (x - mean).
-// Loop iterations per invocation: 2 rows (MODE 0) or rows (MODE 1); the host keeps that below the
-// device's loop limit.
+// Loop iterations per invocation: p.rows; the host keeps that below the device's loop limit.
 #include "bn_common.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 2) const uint MODE = 0;
@@ -29,12 +28,17 @@ void main() {
   uint r1 = min(r0 + p.rows, p.m);
   BN_T a = BN_T(0.0), b = BN_T(0.0);
   if (MODE == 0u) {
-    for (uint r = r0; r < r1; ++r) a += x[r * p.cv + g];
-    a /= float(r1 - r0);
+    // Sums of x - shift with the chunk's first row as the shift: one read of the chunk, and no
+    // cancellation beyond (shift - mean)^2 / var, a sample's distance from the chunk's mean.
+    BN_T shift = x[r0 * p.cv + g];
     for (uint r = r0; r < r1; ++r) {
-      BN_T d = x[r * p.cv + g] - a;
+      BN_T d = x[r * p.cv + g] - shift;
+      a += d;
       b += d * d;
     }
+    float n = float(r1 - r0);
+    b = max(b - a * a / n, BN_T(0.0));
+    a = shift + a / n;
   } else {
     BN_T mean = stats[g], rstd = stats[p.cv + g];
     BN_T ga = ACT != ACT_NONE ? gamma[g] : BN_T(0.0), be = ACT != ACT_NONE ? beta[g] : BN_T(0.0);
