@@ -147,13 +147,13 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
       double ms = 0, bytes = 0;
       int count = 0;
     };
-    std::map<std::string, PassTotal> norm_passes;  // the norm family by shader
+    std::map<std::string, PassTotal> norm_passes;  // the batch norms' dispatches by op and pass
     for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
       auto& [ms, count] = by_family[e.shader.substr(0, e.shader.find('/'))];
       ms += e.ms();
       ++count;
-      if (e.shader.rfind("norm/", 0) == 0) {
-        PassTotal& t = norm_passes[e.shader];
+      if (e.name.rfind("batch_norm", 0) == 0) {
+        PassTotal& t = norm_passes[e.name + " (" + e.shader + ")"];
         t.ms += e.ms();
         t.bytes += e.bytes;
         ++t.count;
@@ -166,11 +166,11 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
     out << "\n";
     // Each norm pass against its memory floor: the bytes it must read and write (the dispatch's count),
     // over its time, next to a large elementwise copy's GB/s below.
-    out << "  norm passes of that step (device ms, dispatches, MB moved, GB/s):\n";
-    for (const auto& [shader, t] : norm_passes)
-      out << "    " << shader << std::string(shader.size() < 28 ? 28 - shader.size() : 1, ' ')
-          << fmt("%8.2f", t.ms) << " ms " << fmt("%4.0f", t.count) << "x " << fmt("%8.1f", t.bytes * 1e-6)
-          << " MB " << fmt("%6.2f", t.ms > 0 ? t.bytes / (t.ms * 1e6) : 0) << " GB/s\n";
+    out << "  batch norm passes of that step (device ms, dispatches, MB moved, GB/s):\n";
+    for (const auto& [pass, t] : norm_passes)
+      out << "    " << pass << std::string(pass.size() < 64 ? 64 - pass.size() : 1, ' ') << fmt("%8.2f", t.ms)
+          << " ms " << fmt("%4.0f", t.count) << "x " << fmt("%8.1f", t.bytes * 1e-6) << " MB "
+          << fmt("%6.2f", t.ms > 0 ? t.bytes / (t.ms * 1e6) : 0) << " GB/s\n";
   }
   {
     // The floor those passes compare with: y = 1 x + 0 over 64 MiB (read and write, beyond the caches).
