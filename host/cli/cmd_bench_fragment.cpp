@@ -50,12 +50,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count() * 1e3;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 struct Rendered {
   std::vector<host::CameraView> views;
   std::vector<host::synth::RenderedFrame> frames;
@@ -214,7 +208,8 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
   out << "bench fragment-forward: scene seed " << o.scene_seed << ", " << o.views << " views at " << bc.width
       << "x" << bc.height << ", fragment " << grid.dims[0] << "^3 at " << grid.voxel_size * 100
       << " cm, U-Net " << config.to_json().dump() << " (" << net.arena().numel() << " parameters), "
-      << (o.random_maps ? "random feature maps" : "small backbone maps (" + fmt("%.1f", backbone_ms) + " ms)")
+      << (o.random_maps ? "random feature maps"
+                        : "small backbone maps (" + bench::fmt("%.1f", backbone_ms) + " ms)")
       << ", pruning by " << (o.oracle ? "the TSDF occupancy ground truth (--oracle)" : "the network's logits")
       << "; wall ms, median of " << o.repeats << " after a warm-up, on " << ctx.caps().name << "\n";
 
@@ -268,27 +263,28 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
     LevelFigures& f = figs[l];
     const double unet_ms = bench::median(f.unet_ms);
     unet_total += unet_ms;
-    out << fmt("%5.0f", double(l)) << fmt("%7.0f", double(4 >> l)) << fmt("%10.0f", double(f.voxels))
-        << fmt("%6.0f", double(f.kept)) << fmt("%10.1f", bench::median(f.input_ms))
-        << fmt("%8.1f", bench::median(f.maps_ms)) << fmt("%8.1f", unet_ms)
-        << fmt("%9.1f", bench::median(f.heads_ms)) << fmt("%12.3f", f.unet_flops * 1e-9)
-        << fmt("%13.2f", unet_ms > 0 ? f.unet_flops / (unet_ms * 1e-3) * 1e-9 : 0);
+    out << bench::fmt("%5.0f", double(l)) << bench::fmt("%7.0f", double(4 >> l))
+        << bench::fmt("%10.0f", double(f.voxels)) << bench::fmt("%6.0f", double(f.kept))
+        << bench::fmt("%10.1f", bench::median(f.input_ms)) << bench::fmt("%8.1f", bench::median(f.maps_ms))
+        << bench::fmt("%8.1f", unet_ms) << bench::fmt("%9.1f", bench::median(f.heads_ms))
+        << bench::fmt("%12.3f", f.unet_flops * 1e-9)
+        << bench::fmt("%13.2f", unet_ms > 0 ? f.unet_flops / (unet_ms * 1e-3) * 1e-9 : 0);
     if (!o.no_peer) {
       f.peer_ms =
           last_sets[l].size() > 0 ? peer_unet_ms(ctx, net.unet(l), last_sets[l], grid, o.peer_threads) : 0;
       peer_total += f.peer_ms;
-      out << fmt("%16.1f", f.peer_ms) << fmt("%18.2f", unet_ms > 0 ? f.peer_ms / unet_ms : 0);
+      out << bench::fmt("%16.1f", f.peer_ms) << bench::fmt("%18.2f", unet_ms > 0 ? f.peer_ms / unet_ms : 0);
     }
     out << "\n";
   }
-  out << "total per fragment: " << fmt("%.1f", bench::median(totals)) << " ms (3D part; backbone "
+  out << "total per fragment: " << bench::fmt("%.1f", bench::median(totals)) << " ms (3D part; backbone "
       << (o.random_maps ? "skipped"
-                        : fmt("%.1f", backbone_ms) + " ms for " + std::to_string(o.views) + " views")
-      << "), U-Net " << fmt("%.1f", unet_total) << " ms";
+                        : bench::fmt("%.1f", backbone_ms) + " ms for " + std::to_string(o.views) + " views")
+      << "), U-Net " << bench::fmt("%.1f", unet_total) << " ms";
   if (!o.no_peer)
     out << "; Eigen peer (" << o.peer_threads
         << " threads, the same convolutions on the same maps, forward only, "
-        << "norms and ReLUs not included) " << fmt("%.1f", peer_total) << " ms";
+        << "norms and ReLUs not included) " << bench::fmt("%.1f", peer_total) << " ms";
   out << "\n  FLOPs count the gathered pairs of each map (2 · pairs · Cin · Cout), convolutions only; "
          "input_ms "
          "= split + back-projection + level input (+ the previous level's keep rule)\n";

@@ -36,12 +36,6 @@ std::vector<float> random_values(int64_t count, uint32_t seed) {
   return v;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 struct Timing {
   double wall_ms, device_ms;
 };

@@ -19,57 +19,6 @@
 
 namespace uniplane::bench {
 
-namespace {
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-struct Timing {
-  double wall_ms = 0, gpu_ms = 0, flops = 0, bytes = 0;
-  std::vector<std::pair<std::string, double>> last;  // the last repeat's dispatches: name, ms
-};
-
-// Median wall time and median summed device time of `run` (records and submits itself), with the FLOPs
-// and bytes its dispatches declared.
-Timing time_it(vk::Context& ctx, int repeats, const std::function<void()>& run) {
-  run();  // warm-up: pipelines, first touch
-  std::vector<double> wall, gpu;
-  Timing t;
-  for (int r = 0; r < repeats; ++r) {
-    ctx.profiler()->clear();
-    const auto t0 = std::chrono::steady_clock::now();
-    run();
-    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    double ms = 0;
-    t.flops = t.bytes = 0;
-    t.last.clear();
-    for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
-      t.last.emplace_back(e.name, e.ms());
-      ms += e.ms();
-      t.flops += e.flops;
-      t.bytes += e.bytes;
-    }
-    gpu.push_back(ms);
-  }
-  t.wall_ms = median(wall);
-  t.gpu_ms = median(gpu);
-  return t;
-}
-
-double max_rel_err(const std::vector<float>& got, const std::vector<float>& want) {
-  double scale = 0, err = 0;
-  for (size_t i = 0; i < want.size(); ++i) {
-    scale = std::max(scale, double(std::abs(want[i])));
-    err = std::max(err, double(std::abs(got[i] - want[i])));
-  }
-  return got.size() == want.size() ? err / std::max(scale, 1e-30) : INFINITY;
-}
-
-}  // namespace
-
 int run_bilinear_bench(vk::Context& ctx, const BilinearBenchOptions& o, std::ostream& out) {
   const std::string op = "bench bilinear: ";
   if (o.maps < 1 || o.height < 1 || o.width < 1 || o.channels < 1)
@@ -93,12 +42,12 @@ int run_bilinear_bench(vk::Context& ctx, const BilinearBenchOptions& o, std::ost
                t_out = Tensor::empty(ctx, {N, P, C}, DType::f32, "out"),
                t_di = Tensor::empty(ctx, {N, H, W, C}, DType::f32, "dimage"),
                t_dp = Tensor::empty(ctx, {N, P, 2}, DType::f32, "dpoints");
-  const Timing fwd = time_it(ctx, o.repeats, [&] {
+  const ProfiledTiming fwd = time_profiled(ctx, o.repeats, [&] {
     vk::Recorder rec(ctx);
     ops::bilinear_sample(rec, t_image, t_points, t_out);
     rec.submit_and_wait();
   });
-  const Timing bwd = time_it(ctx, o.repeats, [&] {
+  const ProfiledTiming bwd = time_profiled(ctx, o.repeats, [&] {
     vk::Recorder rec(ctx);
     ops::bilinear_sample_backward(rec, t_image, t_points, t_grad, {{t_di, false}, {t_dp, false}});
     rec.submit_and_wait();
@@ -116,10 +65,10 @@ int run_bilinear_bench(vk::Context& ctx, const BilinearBenchOptions& o, std::ost
   for (const auto& peer : peers) out << " | CPU " << peer.threads << " thr ms  GB/s";
   out << " | ratio kernel (wall) | max rel err\n";
   bool ok = true;
-  const Timing* timings[2] = {&fwd, &bwd};
+  const ProfiledTiming* timings[2] = {&fwd, &bwd};
   const char* names[2] = {"forward ", "backward"};
   for (int k = 0; k < 2; ++k) {
-    const Timing& t = *timings[k];
+    const ProfiledTiming& t = *timings[k];
     double best = 1e30, err = 0;
     out << "  " << names[k] << fmt("%9.1f", t.flops * 1e-6) << fmt("%7.1f", t.bytes * 1e-6) << " |"
         << fmt("%10.3f", t.gpu_ms) << fmt("%9.2f", t.flops / (t.gpu_ms * 1e6))

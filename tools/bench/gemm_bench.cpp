@@ -36,12 +36,6 @@ std::vector<float> a_chunk(const std::vector<float>& a, int64_t m, int64_t k, bo
   return out;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 }  // namespace
 
 int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& out) {

@@ -19,12 +19,6 @@ namespace uniplane::bench {
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 struct Timing {
   double wall_ms = 0, gpu_ms = 0;
 };

@@ -22,45 +22,6 @@ namespace uniplane::bench {
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-struct Timing {
-  double wall_ms = 0, gpu_ms = 0, flops = 0, bytes = 0;
-  std::vector<std::pair<std::string, double>> last;  // the last repeat's dispatches: name, ms
-};
-
-// Median wall time and median summed device time of `run` (which records and submits itself), with the
-// FLOPs and bytes its dispatches declared.
-Timing time_it(vk::Context& ctx, int repeats, const std::function<void()>& run) {
-  run();  // warm-up: pipelines, first touch
-  std::vector<double> wall, gpu;
-  Timing t;
-  for (int r = 0; r < repeats; ++r) {
-    ctx.profiler()->clear();
-    const auto t0 = std::chrono::steady_clock::now();
-    run();
-    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    double ms = 0, flops = 0, bytes = 0;
-    t.last.clear();
-    for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
-      t.last.emplace_back(e.name, e.ms());
-      ms += e.ms();
-      flops += e.flops;
-      bytes += e.bytes;
-    }
-    gpu.push_back(ms);
-    t.flops = flops;
-    t.bytes = bytes;
-  }
-  t.wall_ms = median(wall);
-  t.gpu_ms = median(gpu);
-  return t;
-}
-
 // The six walls of the fragment box, one voxel thick, sorted and unique.
 std::vector<int32_t> box_walls(const std::array<int, 3>& d) {
   std::vector<int32_t> flat;
@@ -70,15 +31,6 @@ std::vector<int32_t> box_walls(const std::array<int, 3>& d) {
         if (x == 0 || y == 0 || z == 0 || x == d[0] - 1 || y == d[1] - 1 || z == d[2] - 1)
           flat.insert(flat.end(), {x, y, z, 0});
   return flat;  // x fastest, then y, then z: already the (b, z, y, x) key order
-}
-
-double max_rel_err(const std::vector<float>& got, const std::vector<float>& want) {
-  double scale = 0, err = 0;
-  for (size_t i = 0; i < want.size(); ++i) {
-    scale = std::max(scale, double(std::abs(want[i])));
-    err = std::max(err, double(std::abs(got[i] - want[i])));
-  }
-  return got.size() == want.size() ? err / std::max(scale, 1e-30) : INFINITY;
 }
 
 }  // namespace
@@ -112,7 +64,7 @@ int run_point_voxel_bench(vk::Context& ctx, const PointVoxelBenchOptions& o, std
                t_grad_v = Tensor::from(ctx, {nv, ch}, grad_v, "grad_voxels");
 
   ops::PointVoxelMap map;
-  const Timing t_map = time_it(ctx, o.repeats, [&] {
+  const ProfiledTiming t_map = time_profiled(ctx, o.repeats, [&] {
     vk::Recorder rec(ctx);
     map = ops::point_voxel_map(rec, grid, points, coarse);
     rec.submit_and_wait();
@@ -125,9 +77,9 @@ int run_point_voxel_bench(vk::Context& ctx, const PointVoxelBenchOptions& o, std
       [&](vk::Recorder& r) { return ops::voxelize_mean_backward(r, map, t_grad_v); }};
   const char* names[4] = {"devoxelize         ", "devoxelize backward", "voxelize mean      ",
                           "voxelize mean back "};
-  Timing timings[4];
+  ProfiledTiming timings[4];
   for (int p = 0; p < 4; ++p)
-    timings[p] = time_it(ctx, o.repeats, [&] {
+    timings[p] = time_profiled(ctx, o.repeats, [&] {
       vk::Recorder rec(ctx);
       results[p] = passes[p](rec);
       rec.submit_and_wait();
@@ -153,7 +105,7 @@ int run_point_voxel_bench(vk::Context& ctx, const PointVoxelBenchOptions& o, std
   out << " | ratio kernel (wall) | max rel err\n";
   bool ok = true;
   for (int p = 0; p < 4; ++p) {
-    const Timing& t = timings[p];
+    const ProfiledTiming& t = timings[p];
     const std::vector<float> got = results[p].download<float>();
     double best = 1e30, err = 0;
     out << "  " << names[p] << fmt("%9.2f", t.flops * 1e-6) << " |" << fmt("%10.3f", t.gpu_ms)

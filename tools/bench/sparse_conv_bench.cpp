@@ -31,12 +31,6 @@ std::vector<float> random_values(size_t n, uint32_t seed) {
   return v;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 // The six planes of an axis-aligned box room, one voxel thick, at unit stride (voxel units).
 std::vector<VoxelCoord> box_room_voxels(const SparseBenchOptions& o) {
   const double v = o.voxel_cm / 100.0;
