@@ -33,7 +33,8 @@ struct Init {
   static Init uniform(double lo, double hi) { return {InitKind::uniform, lo, hi}; }
   static Init normal(double mean, double stddev) { return {InitKind::normal, mean, stddev}; }
   static Init kaiming_uniform() { return {InitKind::kaiming_uniform, 1, 0}; }
-  static Init kaiming_normal() { return {InitKind::kaiming_normal, 1, 0}; }
+  // fan_in 0: derived from the shape; set it where the layout is not (out, in, k...).
+  static Init kaiming_normal(int64_t fan_in = 0) { return {InitKind::kaiming_normal, 1, 0, fan_in, 0}; }
   static Init xavier_uniform(double gain = 1) { return {InitKind::xavier_uniform, gain, 0}; }
   static Init xavier_normal(double gain = 1) { return {InitKind::xavier_normal, gain, 0}; }
 };

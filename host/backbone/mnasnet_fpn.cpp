@@ -21,12 +21,6 @@ ops::BatchNormParams with_activation(ops::BatchNormParams bn, Activation act) {
   return bn;
 }
 
-nn::Init he_normal(int64_t fan_in) {
-  nn::Init init = nn::Init::kaiming_normal();
-  init.fan_in = fan_in;
-  return init;
-}
-
 }  // namespace
 
 const char* conv_kind_name(ConvKind k) {
@@ -52,7 +46,7 @@ ConvUnit::ConvUnit(int64_t cin, int64_t cout, int64_t kernel, int64_t stride, in
   params_.groups = groups;
   params_.activation = act;
   weight_ = &add_parameter("weight", {cout, kernel, kernel, cin / groups},
-                           he_normal(kernel * kernel * cin / groups));
+                           nn::Init::kaiming_normal(kernel * kernel * cin / groups));
   if (bias) bias_ = &add_parameter("bias", {cout}, nn::Init::zeros(), false);
 }
 

@@ -12,16 +12,11 @@ namespace {
 
 using ops::Activation;
 
-nn::Init he_normal(int64_t fan_in) {
-  nn::Init init = nn::Init::kaiming_normal();
-  init.fan_in = fan_in;
-  return init;
-}
-
 }  // namespace
 
 SparseConv::SparseConv(int kernel_volume, int64_t cin, int64_t cout) {
-  kernel_ = &add_parameter("kernel", {kernel_volume, cin, cout}, he_normal(kernel_volume * cin));
+  kernel_ =
+      &add_parameter("kernel", {kernel_volume, cin, cout}, nn::Init::kaiming_normal(kernel_volume * cin));
 }
 
 Tensor SparseConv::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x,
@@ -87,7 +82,7 @@ Tensor ResidualBlock::forward(vk::Recorder& rec, nn::Tape* tape, const Tensor& x
 
 PointTransform::PointTransform(int64_t cin, int64_t cout, const NormOptions& norm) {
   auto& linear = add_module<nn::Module>("0");
-  weight_ = &linear.add_parameter("weight", {cout, cin}, he_normal(cin));
+  weight_ = &linear.add_parameter("weight", {cout, cin}, nn::Init::kaiming_normal(cin));
   bias_ = &linear.add_parameter("bias", {cout}, nn::Init::zeros(), false);
   norm_ = &add_module<SparseNorm>("1", cout, norm.groups, norm.eps);
 }
