@@ -113,28 +113,35 @@ uint32_t round_up(uint32_t v, uint32_t m) {
 
 // Packs rows [row0, row0 + rows) of an operand into `packed` ([rows/8][k4][8][4], zero padded). Reads
 // whole rgba32f texels where the layout allows (ld, row0 and the view's offset 16-byte aligned).
-void pack(vk::Recorder& rec, const Tensor& src, bool k_contiguous, uint32_t row0, uint32_t rows, uint32_t k,
-          uint32_t ld, uint32_t k4, const Tensor& packed) {
+// `operand` ("A" or "B") names the dispatch in profiles.
+void pack(vk::Recorder& rec, const char* operand, const Tensor& src, bool k_contiguous, uint32_t row0,
+          uint32_t rows, uint32_t k, uint32_t ld, uint32_t k4, const Tensor& packed) {
   vk::Context& ctx = src.context();
   const uint32_t blocks = uint32_t(packed.numel() / (4 * 8 * k4));
   const PackPush push{k4, rows, k, row0, ld, blocks};
-  const bool vec4 = ld % 4 == 0 && row0 % 4 == 0 && src.offset() % 16 == 0 && (!k_contiguous || k4 % 4 == 0);
+  const bool vec4 = ld % 4 == 0 && row0 % 4 == 0 && src.offset() % 16 == 0;
   const uint32_t squares = kPackSquares;
-  // Scalar and k-contiguous paths: x within an 8-row block, y over blocks. Transposing vec4 path: x over
-  // texel columns (4 rows each), y over groups of `squares` 4x4 squares along k.
+  const bool padded = rows != blocks * kLanes || k != k4 * 4 || k4 % squares != 0;
+  // Scalar and k-contiguous paths: x over the texel rows q of an 8-row block, y over blocks. Transposing
+  // vec4 path: x over texel columns (4 rows each), y over groups of `squares` 4x4 squares along k.
   using Grid = std::array<uint32_t, 3>;
   const Grid grid = !vec4          ? Grid{div_up(k4 * 8, kPackWG), blocks, 1}
-                    : k_contiguous ? Grid{div_up(k4 * 2, kPackWG), blocks, 1}
+                    : k_contiguous ? Grid{div_up(k4, kPackWG), blocks, 1}
                                    : Grid{div_up(blocks * 2, kPackWG), div_up(k4, squares), 1};
-  const vk::Pipeline& pl = ctx.pipelines().get(
-      "gemm/pack",
-      vk::SpecConstants().set(0, kPackWG).set_bool(1, k_contiguous).set_bool(2, vec4).set(3, squares));
+  const vk::Pipeline& pl = ctx.pipelines().get("gemm/pack", vk::SpecConstants()
+                                                                .set(0, kPackWG)
+                                                                .set_bool(1, k_contiguous)
+                                                                .set_bool(2, vec4)
+                                                                .set(3, squares)
+                                                                .set_bool(4, padded));
   rec.dispatch(pl,
                {src.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
                 packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT)},
                push, grid,
-               {"gemm_pack", std::to_string(rows) + "x" + std::to_string(k) + (vec4 ? " vec4" : ""), 0,
-                4.0 * (double(rows) * k + double(packed.numel()))});
+               {"gemm_pack",
+                std::string(operand) + " " + std::to_string(rows) + "x" + std::to_string(k) +
+                    (vec4 ? " vec4" : "") + (k_contiguous ? "" : " transposing"),
+                0, 4.0 * (double(rows) * k + double(packed.numel()))});
 }
 
 // Whether the rotation kernel reads a k-contiguous operand (rows of A, or rows of B^T stored N x K)
@@ -187,7 +194,7 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
     const Tensor bp =
         b_rows ? b
                : Tensor::empty(ctx, {int64_t(col_blocks) * col_unit * k4 * 4}, DType::f32, "gemm.b_packed");
-    if (!b_rows) pack(rec, b, o.trans_b, col0, cols, d.k, o.trans_b ? d.k : d.n, k4, bp);
+    if (!b_rows) pack(rec, "B", b, o.trans_b, col0, cols, d.k, o.trans_b ? d.k : d.n, k4, bp);
     for (uint32_t row0 = 0; row0 < d.m; row0 += rows_per_chunk) {
       const uint32_t rows = std::min(rows_per_chunk, d.m - row0);
       const uint32_t row_blocks = (rows + row_unit - 1) / row_unit;
@@ -383,7 +390,7 @@ void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, 
       require_loop_iterations(ctx, uint64_t(d.k) / t.ku + 1, d);  // one loop, over K
       const GemmPackA pack_a = [&](vk::Recorder& r, uint32_t row0, uint32_t rows, uint32_t k4,
                                    const Tensor& ap) {
-        pack(r, a, !o.trans_a, row0, rows, d.k, o.trans_a ? d.m : d.k, k4, ap);
+        pack(r, "A", a, !o.trans_a, row0, rows, d.k, o.trans_a ? d.m : d.k, k4, ap);
       };
       return gemm_rotate(rec, pack_a, b, c, o, d, t, reads_unpacked(a, !o.trans_a, d.n, d, t) ? &a : nullptr);
     }

@@ -8,9 +8,9 @@
 //   K_CONTIGUOUS = true:  element (row, k) is src[(row0 + row) * ld + k]   (A, or B^T stored N x K)
 //   K_CONTIGUOUS = false: element (row, k) is src[k * ld + row0 + row]     (A^T stored K x M, or B)
 // VEC4 (ld and row0 multiples of 4, src bound as rgba32f) reads whole texels:
-//  - k contiguous: four per invocation, 16 consecutive k of one row (one 64-byte line of the source).
-//    (Each subgroup of invocations costs llvmpipe about 100 cycles before it does anything, so one
-//    texel per invocation would be dominated by that.)
+//  - k contiguous: one whole 128-byte texel row q of a block per invocation (one texel of each of its
+//    8 rows); consecutive invocations take consecutive q, so a subgroup reads 128 contiguous bytes of
+//    each row and writes 1 KiB in a row.
 //  - otherwise (transposing): T squares of 4 k x 4 rows per invocation (one texel per k), stored
 //    transposed as the texels of 4 lanes. Invocation x takes rows 4x..4x+3, so the 8 lanes of a
 //    subgroup fetch 128 contiguous bytes of a k row (the former layout, 2 texels of 4 k rows per
@@ -18,13 +18,17 @@
 // Without VEC4, src is r32f, one element per fetch.
 // The output is an rgba32f image buffer: image stores are cheap scatters on llvmpipe, SSBO vec4 stores
 // with per-lane addresses are not (research/lavapipe-perf.md).
-// Grid: scalar and k-contiguous paths: x covers one 8-row block (k4 * 8 invocations, or k4 * 2), y the
+// Padding is branch-free: selects, not masked fetches and stores under an `if` (slower on llvmpipe).
+// Grid: scalar and k-contiguous paths: x covers one 8-row block (k4 * 8 invocations, or k4), y the
 // row blocks (no integer division per lane, which llvmpipe scalarises). Transposing path: x covers
 // the 2 * blocks texel columns, y the k4 / T groups of T squares.
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool K_CONTIGUOUS = true;
 layout(constant_id = 2) const bool VEC4 = false;
 layout(constant_id = 3) const uint T = 4;  // transposing VEC4 path: 4x4 squares (along k) per invocation
+// false: no padding anywhere (rows = 8 * blocks, k = 4 * k4, k4 a multiple of T), so the VEC4 paths run
+// without the selects and masks that cost llvmpipe a fifth of the pack's time.
+layout(constant_id = 4) const bool PADDED = true;
 layout(binding = 0) uniform samplerBuffer src;  // r32f, or rgba32f with VEC4
 layout(binding = 1, rgba32f) uniform writeonly imageBuffer packed;
 layout(push_constant) uniform Push {
@@ -57,16 +61,22 @@ void main() {
     imageStore(packed, int(block * p.k4 * 8u + x),
                vec4(element(row, k), element(row, k + 1u), element(row, k + 2u), element(row, k + 3u)));
   } else if (K_CONTIGUOUS) {
-    // x = qq * 8 + lane: texels q = 4qq..4qq+3 of the lane's row (one 64-byte line of the source). k4 is
-    // a multiple of 4 (K is padded to the kernel's k-unroll of 16).
-    if (x >= p.k4 * 2u) return;
-    const uint row = block * 8u + (x & 7u);
-    const uint q0 = (x >> 3) * 4u;
-    [[unroll]] for (uint j = 0u; j < 4u; ++j) {
-      const uint k = (q0 + j) * 4u;
-      vec4 v = vec4(0.0);
-      if (row < p.rows && k < p.k) v = mask_k(texelFetch(src, int(((p.row0 + row) * p.ld + k) / 4u)), k);
-      imageStore(packed, int((block * p.k4 + q0 + j) * 8u + (x & 7u)), v);
+    // x = q: the whole 128-byte texel row q of the block (its 8 rows' k = 4q..4q+3), one texel fetch per
+    // row; the 8 lanes of a subgroup read 128 contiguous bytes of each row and write 1 KiB in a row.
+    const uint q = x;
+    if (q >= p.k4) return;
+    const uint k = q * 4u, base = (block * p.k4 + q) * 8u, at = (p.row0 + block * 8u) * (p.ld / 4u) + q;
+    // Branch-free padding: invalid texels fetch texel 0 and are zeroed by selects (masked fetches
+    // and stores under an `if` cost llvmpipe more than the copy itself).
+    const uvec4 kk = uvec4(k) + uvec4(0u, 1u, 2u, 3u);
+    [[unroll]] for (uint lane = 0u; lane < 8u; ++lane) {
+      if (!PADDED) {
+        imageStore(packed, int(base + lane), texelFetch(src, int(at + lane * (p.ld / 4u))));
+      } else {
+        const bool valid = block * 8u + lane < p.rows && k < p.k;
+        const vec4 v = texelFetch(src, int(valid ? at + lane * (p.ld / 4u) : 0u));
+        imageStore(packed, int(base + lane), mix(vec4(0.0), v, lessThan(kk, uvec4(valid ? p.k : 0u))));
+      }
     }
   } else {
     const uint c4 = x;  // texel column: rows 4 * c4 .. 4 * c4 + 3
@@ -77,18 +87,20 @@ void main() {
     const uint lane0 = (c4 >> 1) * p.k4 * 8u + (c4 & 1u) * 4u;
     [[unroll]] for (uint s = 0u; s < T; ++s) {
       const uint q = gl_GlobalInvocationID.y * T + s;
-      if (q < p.k4) {
+      if (!PADDED || q < p.k4) {
         const uint k = q * 4u;
         vec4 t[4];
+        // Branch-free padding, as above.
         [[unroll]] for (uint i = 0u; i < 4u; ++i) {
-          t[i] = vec4(0.0);
           // The square's first row is valid and row0 + r, ld are multiples of 4: the texel stays in row k + i.
-          if (r < p.rows && k + i < p.k) t[i] = texelFetch(src, int((k + i) * ld4 + col));
+          const bool valid = !PADDED || (r < p.rows && k + i < p.k);
+          t[i] = texelFetch(src, int(valid ? (k + i) * ld4 + col : 0u));
+          if (PADDED) t[i] = valid ? t[i] : vec4(0.0);
         }
         [[unroll]] for (uint j = 0u; j < 4u; ++j) {
           // Rows past `rows` inside a partly valid square read the next elements of their k row: zero them.
           const vec4 v = vec4(t[0][j], t[1][j], t[2][j], t[3][j]);
-          imageStore(packed, int(lane0 + q * 8u + j), r + j < p.rows ? v : vec4(0.0));
+          imageStore(packed, int(lane0 + q * 8u + j), !PADDED || r + j < p.rows ? v : vec4(0.0));
         }
       }
     }

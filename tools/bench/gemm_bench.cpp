@@ -1,5 +1,6 @@
 #include "tools/bench/gemm_bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/ops/elementwise.h"
 #include "engine/ops/gemm.h"
 #include "engine/tensor.h"
 #include "engine/vk/context.h"
@@ -76,15 +78,34 @@ int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& ou
     rec.submit_and_wait();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  // An elementwise copy (y = 1 x + 0) of as many floats as a packed operand holds, timed first so the
+  // profile keeps the GEMM's dispatches.
+  const int64_t copy_count = std::max(m, n) * k;
+  const ProfiledTiming copy = [&] {
+    const Tensor src =
+        Tensor::from(ctx, {copy_count}, std::vector<float>(size_t(copy_count), 1.0f), "copy.src");
+    const Tensor dst = Tensor::empty(ctx, {copy_count}, DType::f32, "copy.dst");
+    return time_profiled(ctx, o.repeats, [&] {
+      vk::Recorder rec(ctx);
+      ops::scale_shift(rec, src, dst, 1.0f, 0.0f);
+      rec.submit_and_wait();
+    });
+  }();
   run_once();  // warm-up: pipeline compilation, first-touch of memory
   ctx.profiler()->clear();
   std::vector<double> wall;
   for (int r = 0; r < o.repeats; ++r) wall.push_back(run_once());
   // Device time per repeat (one submission each), split into kernel and packing.
   std::map<uint64_t, std::pair<double, double>> per_submission;  // kernel ms, pack ms
+  std::map<std::string, std::vector<double>> pack_ms_by_shape;   // each pack dispatch: operand, shape
+  std::map<std::string, double> pack_bytes;
   for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
     auto& [kernel_ms, pack_ms] = per_submission[e.submission];
     (e.name == "gemm" ? kernel_ms : pack_ms) += e.ms();
+    if (e.name == "gemm_pack") {
+      pack_ms_by_shape[e.shape].push_back(e.ms());
+      pack_bytes[e.shape] = e.bytes;
+    }
   }
   std::vector<double> kernel_s, pack_s;
   for (const auto& [sub, t] : per_submission) {
@@ -114,6 +135,14 @@ int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& ou
       << fmt("%7.1f", gf_wall) << " GFLOP/s\n";
   out << "  shader, kernel only (GPU timestamps):          " << fmt("%8.3f", t_kernel * 1e3) << " ms  "
       << fmt("%7.1f", gf_kernel) << " GFLOP/s   (packing " << fmt("%.3f", t_pack * 1e3) << " ms)\n";
+  for (const auto& [shape, ms] : pack_ms_by_shape) {
+    const double t = median(ms);
+    out << "    pack " << shape << ": " << fmt("%.3f", t) << " ms  "
+        << fmt("%.2f", pack_bytes[shape] / (t * 1e6)) << " GB/s (read + write)\n";
+  }
+  out << "    elementwise copy of " << copy_count
+      << " floats (the floor for a pack of max(M, N) x K): " << fmt("%.3f", copy.gpu_ms) << " ms  "
+      << fmt("%.2f", copy.bytes / (copy.gpu_ms * 1e6)) << " GB/s\n";
   out << "  Eigen float GEMM (-O3 -march=native, OpenMP " << peer.threads
       << " threads): " << fmt("%8.3f", t_peer * 1e3) << " ms  " << fmt("%7.1f", gf_peer) << " GFLOP/s\n";
   out << "  ratio shader / Eigen: " << fmt("%.3f", gf_wall / gf_peer) << " (kernel only "
