@@ -284,6 +284,43 @@ TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
     }
 }
 
+// M, N and K multiples of 16 (and ld of 4): the packs' texel paths run unpadded, without selects or
+// masks: A rows (k contiguous, N > kUnpackedMaxReuse), A^T and B (transposing), whole chunks of rows and
+// columns; the profile shows that every pack took that path, and that a padded shape does not.
+TEST_F(Gemm, UnpaddedPacks) {
+  vk::ContextOptions o;
+  o.kernels = vk::KernelTarget::cpu;
+  o.profile = true;
+  auto ctx = test::TestDevice::get().make_context(o);
+  if (ops::gemm_kernel_name(*ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
+  struct Shape3 {
+    int64_t m, n, k;
+    uint64_t max_packed_bytes;
+    bool unpadded;
+  };
+  uint32_t seed = 800;
+  // 16-row blocks of K = 32 are 2 KiB: 4 KiB chunks of 32 rows or columns.
+  static_assert(ops::kUnpackedMaxReuse < 800);
+  for (const Shape3& s : {Shape3{16, 800, 32, 0, true}, Shape3{800, 16, 48, 0, true},
+                          Shape3{96, 800, 32, 4096, true}, Shape3{44, 36, 20, 0, false}})
+    for (int t = 0; t < 4; ++t) {
+      Case c{s.m, s.n, s.k};
+      c.trans_a = t & 1;
+      c.trans_b = t & 2;
+      c.beta = 0.5f;
+      c.max_packed_bytes = s.max_packed_bytes;
+      ctx->profiler()->clear();
+      check_case(*ctx, c, seed++);
+      uint64_t packs = 0, unpadded = 0;
+      for (const vk::ProfiledDispatch& d : ctx->profiler()->events()) {
+        packs += d.name == "gemm_pack";
+        unpadded += d.name == "gemm_pack" && d.shape.find(" unpadded") != std::string::npos;
+      }
+      EXPECT_GE(packs, 1u) << describe(c);
+      EXPECT_EQ(unpadded, s.unpadded ? packs : 0) << describe(c) << ": " << packs << " packs";
+    }
+}
+
 TEST_F(Gemm, DeclaresFlopsAndBytes) {
   for (int variant = 0; variant < 3; ++variant) {
     vk::ContextOptions o;

@@ -121,7 +121,8 @@ void pack(vk::Recorder& rec, const char* operand, const Tensor& src, bool k_cont
   const PackPush push{k4, rows, k, row0, ld, blocks};
   const bool vec4 = ld % 4 == 0 && row0 % 4 == 0 && src.offset() % 16 == 0;
   const uint32_t squares = kPackSquares;
-  const bool padded = rows != blocks * kLanes || k != k4 * 4 || k4 % squares != 0;
+  // Without padding anywhere the texel paths skip their selects and masks (a fifth of their time).
+  const bool padded = !vec4 || rows != blocks * kLanes || k != k4 * 4 || k4 % squares != 0;
   // Scalar and k-contiguous paths: x over the texel rows q of an 8-row block, y over blocks. Transposing
   // vec4 path: x over texel columns (4 rows each), y over groups of `squares` 4x4 squares along k.
   using Grid = std::array<uint32_t, 3>;
@@ -134,14 +135,15 @@ void pack(vk::Recorder& rec, const char* operand, const Tensor& src, bool k_cont
                                                                 .set_bool(2, vec4)
                                                                 .set(3, squares)
                                                                 .set_bool(4, padded));
-  rec.dispatch(pl,
-               {src.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
-                packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT)},
-               push, grid,
-               {"gemm_pack",
-                std::string(operand) + " " + std::to_string(rows) + "x" + std::to_string(k) +
-                    (vec4 ? " vec4" : "") + (k_contiguous ? "" : " transposing"),
-                0, 4.0 * (double(rows) * k + double(packed.numel()))});
+  rec.dispatch(
+      pl,
+      {src.arg(vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+       packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT)},
+      push, grid,
+      {"gemm_pack",
+       std::string(operand) + " " + std::to_string(rows) + "x" + std::to_string(k) + (vec4 ? " vec4" : "") +
+           (padded ? "" : " unpadded") + (k_contiguous ? "" : " transposing"),
+       0, 4.0 * (double(rows) * k + double(packed.numel()))});
 }
 
 // Whether the rotation kernel reads a k-contiguous operand (rows of A, or rows of B^T stored N x K)
