@@ -92,7 +92,8 @@ void main() {
         vec4 t[4];
         // Branch-free padding, as above.
         [[unroll]] for (uint i = 0u; i < 4u; ++i) {
-          // The square's first row is valid and row0 + r, ld are multiples of 4: the texel stays in row k + i.
+          // The square's first row is valid and row0 + r, ld are multiples of 4: the texel stays in
+          // row k + i.
           const bool valid = !PADDED || (r < p.rows && k + i < p.k);
           t[i] = texelFetch(src, int(valid ? (k + i) * ld4 + col : 0u));
           if (PADDED) t[i] = valid ? t[i] : vec4(0.0);
