@@ -16,6 +16,7 @@
 
 #include "engine/ops/backproject.h"
 #include "engine/ops/basic.h"
+#include "engine/ops/bilinear_sample.h"
 #include "engine/tensor.h"
 #include "tests/reference/backproject.h"
 #include "tests/reference/compare.h"
@@ -366,6 +367,47 @@ TEST_F(Backproject, EmptyLevelGivesEmptyOutputsAndZeroGradient) {
   EXPECT_EQ(out.mean.shape(), (Shape{0, 5}));
   EXPECT_EQ(out.count.shape(), (Shape{0}));
   for (float g : grad.download<float>()) ASSERT_EQ(g, 0.0f);
+}
+
+// 400 voxels on the optical axis all land in one feature-map cell. On a device whose loop limit caps the
+// per-cell sort (llvmpipe: 361), the 4 texels of that cell get NaN gradients, never a truncated sum; every
+// other texel keeps its (zero) gradient.
+TEST_F(Backproject, OverfullCellGivesNaNNotATruncatedGradient) {
+  const int n = 400, hw = 8, c = 4;
+  ops::FragmentGrid grid;
+  grid.origin = {0, 0, 0.5};
+  grid.voxel_size = 0.01;
+  grid.dims = {1, 1, n};
+  std::vector<int32_t> coords;
+  for (int z = 0; z < n; ++z) coords.insert(coords.end(), {0, 0, z, 0});
+  ops::VoxelLevel level{1, Tensor::from(ctx(), {n, 4}, coords, "axis")};
+  ops::BackprojectView view;
+  view.K = {1, 0, 3.5, 0, 1, 3.5, 0, 0, 1};  // the axis projects to (3.5, 3.5): cell (3, 3)
+  view.world_to_camera = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  std::vector<float> f(size_t(hw * hw * c));
+  for (size_t i = 0; i < f.size(); ++i) f[i] = float(i % 7) * 0.25f;
+  const Tensor feat = Tensor::from(ctx(), {1, hw, hw, c}, f, "features");
+  const Tensor gmean = Tensor::from(ctx(), {n, c}, std::vector<float>(size_t(n * c), 1.0f), "grad_mean");
+  const Tensor gstd = Tensor::from(ctx(), {n, c}, std::vector<float>(size_t(n * c), 0.0f), "grad_std");
+  Tensor grad = Tensor::empty(ctx(), feat.shape(), DType::f32, "grad");
+  vk::Recorder rec(ctx());
+  const ops::BackprojectResult out = ops::backproject(rec, grid, level, feat, {view});
+  ops::backproject_backward(rec, grid, level, feat, {view}, out, gmean, gstd, grad);
+  rec.submit_and_wait();
+  const bool capped = uint32_t(n) > ops::max_samples_per_cell(ctx().caps());
+  const std::vector<float> g = grad.download<float>();
+  for (int y = 0; y < hw; ++y)
+    for (int x = 0; x < hw; ++x)
+      for (int ch = 0; ch < c; ++ch) {
+        const float v = g[size_t((y * hw + x) * c + ch)];
+        const bool touched = (x == 3 || x == 4) && (y == 3 || y == 4);
+        if (!touched)
+          ASSERT_EQ(v, 0.0f) << x << "," << y;
+        else if (capped)
+          ASSERT_TRUE(std::isnan(v)) << x << "," << y;
+        else  // each of the 400 samples puts weight 1/4 on the texel, with dL/ds = 1/1 (one view)
+          ASSERT_NEAR(v, 0.25f * n, 1e-2f) << x << "," << y;
+      }
 }
 
 TEST_F(Backproject, RejectsBadArguments) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/ops/basic.h"
+#include "engine/ops/bilinear_sample.h"
 #include "engine/ops/op_util.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline_cache.h"
@@ -55,9 +56,11 @@ const vk::Pipeline& pipeline(vk::Context& ctx, const char* shader) {
 }
 // Shaders with a vec4 path (spec constant 1) for C % 4 == 0 and, where they have one, a quad group
 // (spec constant 2).
-const vk::Pipeline& sampling_pipeline(vk::Context& ctx, const char* shader, bool vec4, uint32_t group = 0) {
+const vk::Pipeline& sampling_pipeline(vk::Context& ctx, const char* shader, bool vec4, uint32_t group = 0,
+                                      uint32_t max_cell = 0) {
   vk::SpecConstants spec = vk::SpecConstants().set(0, kLocal1D).set_bool(1, vec4);
   if (group > 0) spec.set(2, group);
+  if (max_cell > 0) spec.set(3, max_cell);
   return ctx.pipelines().get(shader, spec);
 }
 
@@ -243,7 +246,7 @@ void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const Vox
   const GatherPush gp{uint32_t(texels), s, div_up(s.quads, qg)};
   // Each valid sample is revisited by its 4 texels: weight, bilinear recompute (7 flops per channel) and
   // the gradient c1 + c2 · (s - m) (4 per channel).
-  rec.dispatch(sampling_pipeline(ctx, "backproject/gather_grad", vec4, qg),
+  rec.dispatch(sampling_pipeline(ctx, "backproject/gather_grad", vec4, qg, max_samples_per_cell(ctx.caps())),
                {features.arg(vec4 ? kVec4 : VK_FORMAT_UNDEFINED), offsets.arg(), list.arg(), entry_frac.arg(),
                 coef.arg(kVec4), forward.mean.arg(nc_format), grad_features.arg()},
                gp, grid_1d(uint64_t(texels) * gp.groups),

@@ -65,8 +65,11 @@ BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const
                               const Tensor& features, const std::vector<BackprojectView>& views,
                               const BackprojectOptions& options = {});
 
-// grad_features (V, H, W, C) is overwritten with dL/dfeatures. `forward` is the result of backproject()
-// on the same inputs (and the same valid_box); grad_mean and grad_std are (N, C).
+// grad_features (V, H, W, C) is overwritten with dL/dfeatures. The per-cell ordering that keeps it
+// deterministic takes at most ops::max_samples_per_cell (bilinear_sample.h) samples in one feature-map
+// cell on a device with a loop limit (361 on llvmpipe); the texels next to a fuller cell get NaN. `forward`
+// is the result of backproject() on the same inputs (and the same valid_box); grad_mean and grad_std are (N,
+// C).
 void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const VoxelLevel& level,
                           const Tensor& features, const std::vector<BackprojectView>& views,
                           const BackprojectResult& forward, const Tensor& grad_mean, const Tensor& grad_std,

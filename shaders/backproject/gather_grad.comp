@@ -9,10 +9,13 @@
 // since dm/ds = 1/k and dsd/ds = (s - m) / (k · sd) (zero where the clamp max(var, 0) is active, which
 // only happens when every s equals m, where (s - m) is 0 too). The sample is recomputed, not stored; the
 // per-voxel factors come from grad_coefficients.comp as dL/ds = c1 + c2 · (s - m).
+// A cell holding more than MAX_CELL entries (the most sort_cells orders within the device's loop limit,
+// ops::max_samples_per_cell) makes its texels' gradients NaN: loud, never a silently truncated sum.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool FEATURES_VEC4 = false;
 layout(constant_id = 2) const uint QG = 1;  // quads per invocation
+layout(constant_id = 3) const uint MAX_CELL = 0xffffffffu;
 layout(binding = 0) uniform samplerBuffer features;
 layout(binding = 1) uniform usamplerBuffer offsets;    // r32ui, cells + 1
 layout(binding = 2) uniform usamplerBuffer list;       // r32ui, entries sorted per cell
@@ -44,12 +47,17 @@ void main() {
   const uint y = vy % p.height, v = vy / p.height;
   vec4 acc[QG];
   [[unroll]] for (uint g = 0u; g < QG; ++g) acc[g] = vec4(0.0);
+  bool overflow = false;
   for (uint d = 0u; d < 4u; ++d) {
     const uint dx = d & 1u, dy = d >> 1;
     if (x < dx || y < dy) continue;
     const uint cell = t - dy * p.width - dx;
-    const uint end = texelFetch(offsets, int(cell + 1u)).r;
-    for (uint k = texelFetch(offsets, int(cell)).r; k < end; ++k) {
+    const uint begin = texelFetch(offsets, int(cell)).r, end = texelFetch(offsets, int(cell + 1u)).r;
+    if (end - begin > MAX_CELL) {
+      overflow = true;
+      continue;
+    }
+    for (uint k = begin; k < end; ++k) {
       const uint e = texelFetch(list, int(k)).r;
       const vec2 frac =
           vec2(texelFetch(entry_frac, int(2u * e)).r, texelFetch(entry_frac, int(2u * e + 1u)).r);
@@ -69,6 +77,7 @@ void main() {
   [[unroll]] for (uint g = 0u; g < QG; ++g) {
     const uint q = q0 + g;
     if (q >= p.quads) continue;
+    if (overflow) acc[g] = vec4(uintBitsToFloat(0x7fc00000u));
     [[unroll]] for (uint c = 0u; c < 4u; ++c) {
       const uint ch = 4u * q + c;
       if (ch >= p.channels) continue;
