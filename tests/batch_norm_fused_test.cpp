@@ -25,6 +25,7 @@
 #include "engine/vk/recorder.h"
 #include "tests/reference/batch_norm.h"
 #include "tests/reference/compare.h"
+#include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -34,24 +35,6 @@ using ops::Activation;
 using test::VkTest;
 
 class BatchNormFused : public VkTest {};
-
-std::vector<float> random_vector(size_t n, uint32_t seed, float lo, float hi) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(lo, hi);
-  std::vector<float> v(n);
-  for (float& x : v) x = u(rng);
-  return v;
-}
-
-std::vector<double> to_double(const std::vector<float>& v) {
-  return {v.begin(), v.end()};
-}
-
-double max_abs(const std::vector<double>& v) {
-  double m = 0;
-  for (double x : v) m = std::max(m, std::abs(x));
-  return m;
-}
 
 double act_ref(double h, Activation a) {
   if (a == Activation::relu) return std::max(h, 0.0);
@@ -94,11 +77,12 @@ struct Inputs {
 // kinks.
 Inputs inputs(const Case& k, uint32_t seed, Activation a) {
   for (uint32_t s = seed;; s += 3) {
-    Inputs in{random_vector(size_t(shape_numel(k.shape)), s, 1.0f, 5.0f),
-              random_vector(size_t(k.c()), s + 1, 2.0f, 3.5f),
-              random_vector(size_t(k.c()), s + 2, 0.5f, 2.5f)};
-    const auto h =
-        ref::batch_norm_train(to_double(in.x), k.m(), k.c(), to_double(in.gamma), to_double(in.beta), 1e-5).y;
+    Inputs in{test::mt19937_floats(size_t(shape_numel(k.shape)), s, 1.0f, 5.0f),
+              test::mt19937_floats(size_t(k.c()), s + 1, 2.0f, 3.5f),
+              test::mt19937_floats(size_t(k.c()), s + 2, 0.5f, 2.5f)};
+    const auto h = ref::batch_norm_train(test::widen(in.x), k.m(), k.c(), test::widen(in.gamma),
+                                         test::widen(in.beta), 1e-5)
+                       .y;
     if (covers_regions_away_from_kinks(h, a)) return in;
   }
 }
@@ -110,8 +94,8 @@ TEST_F(BatchNormFused, ForwardTrainEvalAndCounterMatchReference) {
     for (const Activation a : kActs) {
       SCOPED_TRACE(shape_string(k.shape) + " " + ops::activation_name(a));
       const Inputs in = inputs(k, seed += 100, a);
-      const auto rmv = random_vector(size_t(k.c()), seed + 50, -1, 1),
-                 rvv = random_vector(size_t(k.c()), seed + 51, 0.5f, 2);
+      const auto rmv = test::mt19937_floats(size_t(k.c()), seed + 50, -1, 1),
+                 rvv = test::mt19937_floats(size_t(k.c()), seed + 51, 0.5f, 2);
       const Tensor x = Tensor::from(ctx(), k.shape, in.x, "x");
       const Tensor gamma = Tensor::from(ctx(), {k.c()}, in.gamma, "gamma"),
                    beta = Tensor::from(ctx(), {k.c()}, in.beta, "beta");
@@ -125,14 +109,14 @@ TEST_F(BatchNormFused, ForwardTrainEvalAndCounterMatchReference) {
       ops::batch_norm_forward_eval(rec, x, gamma, beta, rm, rv, p, ye);  // before the update
       ops::batch_norm_forward_train(rec, x, gamma, beta, rm, rv, p, y, stats, count);
       rec.submit_and_wait();
-      const auto f =
-          ref::batch_norm_train(to_double(in.x), k.m(), k.c(), to_double(in.gamma), to_double(in.beta), eps);
+      const auto f = ref::batch_norm_train(test::widen(in.x), k.m(), k.c(), test::widen(in.gamma),
+                                           test::widen(in.beta), eps);
       ASSERT_TRUE(covers_regions_away_from_kinks(f.y, a));
       std::vector<double> want = f.y;
       for (double& v : want) v = act_ref(v, a);
       EXPECT_TRUE(ref::all_close(y.download<float>(), want, 2e-5, 1e-6));
-      auto want_eval = ref::batch_norm_eval(to_double(in.x), k.m(), k.c(), to_double(in.gamma),
-                                            to_double(in.beta), to_double(rmv), to_double(rvv), eps);
+      auto want_eval = ref::batch_norm_eval(test::widen(in.x), k.m(), k.c(), test::widen(in.gamma),
+                                            test::widen(in.beta), test::widen(rmv), test::widen(rvv), eps);
       for (double& v : want_eval) v = act_ref(v, a);
       EXPECT_TRUE(ref::all_close(ye.download<float>(), want_eval, 2e-5, 1e-6));
       EXPECT_EQ(count.download<float>(), std::vector<float>{6.0f});
@@ -152,8 +136,9 @@ TEST_F(BatchNormFused, BackwardMatchesReferenceAndCentralDifferences) {
                                           << " accumulate " << accumulate);
         const size_t n = size_t(shape_numel(k.shape)), c = size_t(k.c());
         const Inputs in = inputs(k, seed += 100, a);
-        const auto dyv = random_vector(n, seed + 50, -1, 1);
-        const auto base = random_vector(n, seed + 51, -1, 1), base_c = random_vector(c, seed + 52, -1, 1);
+        const auto dyv = test::mt19937_floats(n, seed + 50, -1, 1);
+        const auto base = test::mt19937_floats(n, seed + 51, -1, 1),
+                   base_c = test::mt19937_floats(c, seed + 52, -1, 1);
         const Tensor x = Tensor::from(ctx(), k.shape, in.x, "x"),
                      dy = Tensor::from(ctx(), k.shape, dyv, "dy");
         const Tensor gamma = Tensor::from(ctx(), {k.c()}, in.gamma, "gamma"),
@@ -170,8 +155,8 @@ TEST_F(BatchNormFused, BackwardMatchesReferenceAndCentralDifferences) {
                                  {{dx, accumulate}, {dg, accumulate}, {db, accumulate}});
         rec.submit_and_wait();
 
-        const auto xd = to_double(in.x), gd = to_double(in.gamma), bd = to_double(in.beta);
-        const auto dyd = to_double(dyv);
+        const auto xd = test::widen(in.x), gd = test::widen(in.gamma), bd = test::widen(in.beta);
+        const auto dyd = test::widen(dyv);
         const auto f = ref::batch_norm_train(xd, k.m(), k.c(), gd, bd, eps);
         ASSERT_TRUE(covers_regions_away_from_kinks(f.y, a));
         std::vector<double> dh(n);
@@ -193,9 +178,9 @@ TEST_F(BatchNormFused, BackwardMatchesReferenceAndCentralDifferences) {
           p[i] += h;
           m[i] -= h;
           const double fd = (loss(p, gd, bd) - loss(m, gd, bd)) / (2 * h);
-          EXPECT_NEAR(fd, want.dx[i], 1e-6 * (1 + max_abs(want.dx))) << "dx " << i;
+          EXPECT_NEAR(fd, want.dx[i], 1e-6 * (1 + test::max_abs(want.dx))) << "dx " << i;
           if (!accumulate) {
-            EXPECT_NEAR(got_dx[i], fd, 1e-5 * max_abs(want.dx) + 1e-4 * std::abs(fd)) << "dx " << i;
+            EXPECT_NEAR(got_dx[i], fd, 1e-5 * test::max_abs(want.dx) + 1e-4 * std::abs(fd)) << "dx " << i;
           }
         }
         for (size_t j = 0; j < c; ++j) {
@@ -203,21 +188,22 @@ TEST_F(BatchNormFused, BackwardMatchesReferenceAndCentralDifferences) {
           p[j] += h;
           m[j] -= h;
           EXPECT_NEAR((loss(xd, p, bd) - loss(xd, m, bd)) / (2 * h), want.dgamma[j],
-                      1e-6 * (1 + max_abs(want.dgamma)));
+                      1e-6 * (1 + test::max_abs(want.dgamma)));
           auto pb = bd, mb = bd;
           pb[j] += h;
           mb[j] -= h;
           EXPECT_NEAR((loss(xd, gd, pb) - loss(xd, gd, mb)) / (2 * h), want.dbeta[j],
-                      1e-6 * (1 + max_abs(want.dbeta)));
+                      1e-6 * (1 + test::max_abs(want.dbeta)));
         }
 
         if (accumulate) {
           for (size_t i = 0; i < n; ++i) want.dx[i] += base[i];
           for (size_t j = 0; j < c; ++j) want.dgamma[j] += base_c[j], want.dbeta[j] += base_c[j];
         }
-        EXPECT_TRUE(ref::all_close(got_dx, want.dx, 1e-5 * max_abs(want.dx), 1e-4));
-        EXPECT_TRUE(ref::all_close(dg.download<float>(), want.dgamma, 1e-5 * max_abs(want.dgamma), 1e-4));
-        EXPECT_TRUE(ref::all_close(db.download<float>(), want.dbeta, 1e-5 * max_abs(want.dbeta), 1e-4));
+        EXPECT_TRUE(ref::all_close(got_dx, want.dx, 1e-5 * test::max_abs(want.dx), 1e-4));
+        EXPECT_TRUE(
+            ref::all_close(dg.download<float>(), want.dgamma, 1e-5 * test::max_abs(want.dgamma), 1e-4));
+        EXPECT_TRUE(ref::all_close(db.download<float>(), want.dbeta, 1e-5 * test::max_abs(want.dbeta), 1e-4));
       }
 }
 
@@ -227,7 +213,7 @@ TEST_F(BatchNormFused, TapeGradientsWithActivationMatchCentralDifferences) {
   const Case k{{2, 5, 3, 8}};
   const size_t n = size_t(shape_numel(k.shape));
   const Inputs in = inputs(k, 300, Activation::relu6);
-  const auto tv = random_vector(n, 305, 0, 6);
+  const auto tv = test::mt19937_floats(n, 305, 0, 6);
   nn::Tape tape(ctx());
   const Tensor x = Tensor::from(ctx(), k.shape, in.x, "x");
   nn::Parameter gamma, beta;
@@ -244,9 +230,11 @@ TEST_F(BatchNormFused, TapeGradientsWithActivationMatchCentralDifferences) {
   const Tensor loss = nn::mse_loss(rec, &tape, y, Tensor::from(ctx(), k.shape, tv, "t"));
   tape.backward(rec, loss);
   rec.submit_and_wait();
-  ASSERT_TRUE(covers_regions_away_from_kinks(
-      ref::batch_norm_train(to_double(in.x), k.m(), k.c(), to_double(in.gamma), to_double(in.beta), 1e-5).y,
-      Activation::relu6));
+  ASSERT_TRUE(
+      covers_regions_away_from_kinks(ref::batch_norm_train(test::widen(in.x), k.m(), k.c(),
+                                                           test::widen(in.gamma), test::widen(in.beta), 1e-5)
+                                         .y,
+                                     Activation::relu6));
   auto ref_loss = [&](const std::vector<double>& xs, const std::vector<double>& g,
                       const std::vector<double>& b) {
     const auto f = ref::batch_norm_train(xs, k.m(), k.c(), g, b, 1e-5);
@@ -257,7 +245,7 @@ TEST_F(BatchNormFused, TapeGradientsWithActivationMatchCentralDifferences) {
     }
     return l / double(n);
   };
-  const std::vector<std::vector<double>> base{to_double(in.x), to_double(in.gamma), to_double(in.beta)};
+  const std::vector<std::vector<double>> base{test::widen(in.x), test::widen(in.gamma), test::widen(in.beta)};
   const Tensor* leaves[3] = {&x, &gamma.value, &beta.value};
   for (size_t which = 0; which < 3; ++which) {
     SCOPED_TRACE(leaves[which]->name());
@@ -270,7 +258,7 @@ TEST_F(BatchNormFused, TapeGradientsWithActivationMatchCentralDifferences) {
       mm[which][i] -= 1e-5;
       fd[i] = (ref_loss(p[0], p[1], p[2]) - ref_loss(mm[0], mm[1], mm[2])) / 2e-5;
     }
-    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
+    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * test::max_abs(fd), 1e-4));
   }
 }
 

@@ -27,6 +27,7 @@
 #include "tests/reference/batch_norm.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/conv2d.h"
+#include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -35,24 +36,6 @@ namespace {
 using test::VkTest;
 
 class BatchNorm : public VkTest {};
-
-std::vector<float> random_vector(size_t n, uint32_t seed, float lo, float hi) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(lo, hi);
-  std::vector<float> v(n);
-  for (float& x : v) x = u(rng);
-  return v;
-}
-
-std::vector<double> to_double(const std::vector<float>& v) {
-  return {v.begin(), v.end()};
-}
-
-double max_abs(const std::vector<double>& v) {
-  double m = 0;
-  for (double x : v) m = std::max(m, std::abs(x));
-  return m;
-}
 
 struct Case {
   Shape shape;  // the last dimension is C
@@ -68,9 +51,12 @@ TEST_F(BatchNorm, TrainForwardStatsAndRunningUpdateMatchReference) {
   const float eps = 1e-5f, momentum = 0.3f;
   for (const Case& k : kCases) {
     SCOPED_TRACE(shape_string(k.shape));
-    const auto xv = random_vector(size_t(shape_numel(k.shape)), 1, 1.0f, 5.0f);  // mean 3, half-range 2
-    const auto gv = random_vector(size_t(k.c()), 2, 0.5f, 1.5f), bv = random_vector(size_t(k.c()), 3, -1, 1);
-    const auto rmv = random_vector(size_t(k.c()), 4, -1, 1), rvv = random_vector(size_t(k.c()), 5, 0.5f, 2);
+    const auto xv =
+        test::mt19937_floats(size_t(shape_numel(k.shape)), 1, 1.0f, 5.0f);  // mean 3, half-range 2
+    const auto gv = test::mt19937_floats(size_t(k.c()), 2, 0.5f, 1.5f),
+               bv = test::mt19937_floats(size_t(k.c()), 3, -1, 1);
+    const auto rmv = test::mt19937_floats(size_t(k.c()), 4, -1, 1),
+               rvv = test::mt19937_floats(size_t(k.c()), 5, 0.5f, 2);
     const Tensor x = Tensor::from(ctx(), k.shape, xv, "x");
     const Tensor gamma = Tensor::from(ctx(), {k.c()}, gv, "gamma"),
                  beta = Tensor::from(ctx(), {k.c()}, bv, "beta");
@@ -80,7 +66,8 @@ TEST_F(BatchNorm, TrainForwardStatsAndRunningUpdateMatchReference) {
     vk::Recorder rec(ctx());
     ops::batch_norm_forward_train(rec, x, gamma, beta, rm, rv, {eps, momentum}, y, stats);
     rec.submit_and_wait();
-    const auto want = ref::batch_norm_train(to_double(xv), k.m(), k.c(), to_double(gv), to_double(bv), eps);
+    const auto want =
+        ref::batch_norm_train(test::widen(xv), k.m(), k.c(), test::widen(gv), test::widen(bv), eps);
     EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 0));
     std::vector<double> want_stats = want.mean, want_rm(size_t(k.c())), want_rv(size_t(k.c()));
     for (size_t j = 0; j < size_t(k.c()); ++j) {
@@ -98,9 +85,9 @@ TEST_F(BatchNorm, TrainForwardStatsAndRunningUpdateMatchReference) {
 
 TEST_F(BatchNorm, EvalUsesRunningStatistics) {
   const Case k{{2, 3, 5, 7}};
-  const auto xv = random_vector(size_t(shape_numel(k.shape)), 11, -3, 3);
-  const auto gv = random_vector(7, 12, 0.5f, 1.5f), bv = random_vector(7, 13, -1, 1);
-  const auto rmv = random_vector(7, 14, -1, 1), rvv = random_vector(7, 15, 0.5f, 2);
+  const auto xv = test::mt19937_floats(size_t(shape_numel(k.shape)), 11, -3, 3);
+  const auto gv = test::mt19937_floats(7, 12, 0.5f, 1.5f), bv = test::mt19937_floats(7, 13, -1, 1);
+  const auto rmv = test::mt19937_floats(7, 14, -1, 1), rvv = test::mt19937_floats(7, 15, 0.5f, 2);
   const Tensor x = Tensor::from(ctx(), k.shape, xv, "x");
   const Tensor y = Tensor::empty(ctx(), k.shape, DType::f32, "y");
   vk::Recorder rec(ctx());
@@ -108,8 +95,8 @@ TEST_F(BatchNorm, EvalUsesRunningStatistics) {
                                Tensor::from(ctx(), {7}, rmv, "rm"), Tensor::from(ctx(), {7}, rvv, "rv"), {},
                                y);
   rec.submit_and_wait();
-  const auto want = ref::batch_norm_eval(to_double(xv), k.m(), 7, to_double(gv), to_double(bv),
-                                         to_double(rmv), to_double(rvv), 1e-5);
+  const auto want = ref::batch_norm_eval(test::widen(xv), k.m(), 7, test::widen(gv), test::widen(bv),
+                                         test::widen(rmv), test::widen(rvv), 1e-5);
   EXPECT_TRUE(ref::all_close(y.download<float>(), want, 2e-5, 1e-6));
 }
 
@@ -119,9 +106,9 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
     for (const bool accumulate : {false, true}) {
       SCOPED_TRACE(::testing::Message() << shape_string(k.shape) << " accumulate " << accumulate);
       const size_t n = size_t(shape_numel(k.shape)), c = size_t(k.c());
-      const auto xv = random_vector(n, 21, 1.0f, 5.0f), dyv = random_vector(n, 22, -1, 1);
-      const auto gv = random_vector(c, 23, 0.5f, 1.5f), bv = random_vector(c, 24, -1, 1);
-      const auto base = random_vector(n, 25, -1, 1), base_c = random_vector(c, 26, -1, 1);
+      const auto xv = test::mt19937_floats(n, 21, 1.0f, 5.0f), dyv = test::mt19937_floats(n, 22, -1, 1);
+      const auto gv = test::mt19937_floats(c, 23, 0.5f, 1.5f), bv = test::mt19937_floats(c, 24, -1, 1);
+      const auto base = test::mt19937_floats(n, 25, -1, 1), base_c = test::mt19937_floats(c, 26, -1, 1);
       const Tensor x = Tensor::from(ctx(), k.shape, xv, "x"), dy = Tensor::from(ctx(), k.shape, dyv, "dy");
       const Tensor gamma = Tensor::from(ctx(), {k.c()}, gv, "gamma"),
                    beta = Tensor::from(ctx(), {k.c()}, bv, "beta");
@@ -136,11 +123,11 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
                                {{dx, accumulate}, {dg, accumulate}, {db, accumulate}});
       rec.submit_and_wait();
       const auto got_dx = dx.download<float>();
-      auto want =
-          ref::batch_norm_train_backward(to_double(xv), k.m(), k.c(), to_double(gv), to_double(dyv), eps);
+      auto want = ref::batch_norm_train_backward(test::widen(xv), k.m(), k.c(), test::widen(gv),
+                                                 test::widen(dyv), eps);
 
       // The analytic reference against central differences of the double forward, L = sum(dy * y).
-      const auto xd = to_double(xv), gd = to_double(gv), bd = to_double(bv), dyd = to_double(dyv);
+      const auto xd = test::widen(xv), gd = test::widen(gv), bd = test::widen(bv), dyd = test::widen(dyv);
       auto loss = [&](const std::vector<double>& xs, const std::vector<double>& g,
                       const std::vector<double>& b) {
         const auto f = ref::batch_norm_train(xs, k.m(), k.c(), g, b, eps);
@@ -154,9 +141,9 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
         p[i] += h;
         m[i] -= h;
         const double fd = (loss(p, gd, bd) - loss(m, gd, bd)) / (2 * h);
-        EXPECT_NEAR(fd, want.dx[i], 1e-6 * (1 + max_abs(want.dx))) << "dx " << i;
+        EXPECT_NEAR(fd, want.dx[i], 1e-6 * (1 + test::max_abs(want.dx))) << "dx " << i;
         if (!accumulate) {  // the shader's dx straight against the difference
-          EXPECT_NEAR(got_dx[i], fd, 1e-5 * max_abs(want.dx) + 1e-4 * std::abs(fd)) << "dx " << i;
+          EXPECT_NEAR(got_dx[i], fd, 1e-5 * test::max_abs(want.dx) + 1e-4 * std::abs(fd)) << "dx " << i;
         }
       }
       for (size_t j = 0; j < c; ++j) {
@@ -164,21 +151,21 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
         p[j] += h;
         m[j] -= h;
         EXPECT_NEAR((loss(xd, p, bd) - loss(xd, m, bd)) / (2 * h), want.dgamma[j],
-                    1e-6 * (1 + max_abs(want.dgamma)));
+                    1e-6 * (1 + test::max_abs(want.dgamma)));
         auto pb = bd, mb = bd;
         pb[j] += h;
         mb[j] -= h;
         EXPECT_NEAR((loss(xd, gd, pb) - loss(xd, gd, mb)) / (2 * h), want.dbeta[j],
-                    1e-6 * (1 + max_abs(want.dbeta)));
+                    1e-6 * (1 + test::max_abs(want.dbeta)));
       }
 
       if (accumulate) {
         for (size_t i = 0; i < n; ++i) want.dx[i] += base[i];
         for (size_t j = 0; j < c; ++j) want.dgamma[j] += base_c[j], want.dbeta[j] += base_c[j];
       }
-      EXPECT_TRUE(ref::all_close(dx.download<float>(), want.dx, 1e-5 * max_abs(want.dx), 1e-4));
-      EXPECT_TRUE(ref::all_close(dg.download<float>(), want.dgamma, 1e-5 * max_abs(want.dgamma), 1e-4));
-      EXPECT_TRUE(ref::all_close(db.download<float>(), want.dbeta, 1e-5 * max_abs(want.dbeta), 1e-4));
+      EXPECT_TRUE(ref::all_close(dx.download<float>(), want.dx, 1e-5 * test::max_abs(want.dx), 1e-4));
+      EXPECT_TRUE(ref::all_close(dg.download<float>(), want.dgamma, 1e-5 * test::max_abs(want.dgamma), 1e-4));
+      EXPECT_TRUE(ref::all_close(db.download<float>(), want.dbeta, 1e-5 * test::max_abs(want.dbeta), 1e-4));
     }
   }
 }
@@ -186,16 +173,16 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
 TEST_F(BatchNorm, FoldIntoConvolutionEqualsConvThenEvalNorm) {
   ref::Conv2dShape s;
   s.n = 1, s.h = 5, s.w = 7, s.cin = 3, s.cout = 4, s.k = 3, s.stride = 1, s.pad = 1;
-  const auto xv = random_vector(size_t(s.n * s.h * s.w * s.cin), 31, -1, 1);
-  auto wv = random_vector(size_t(s.cout * 9 * s.cin), 32, -1, 1);
-  const auto gv = random_vector(4, 33, 0.5f, 1.5f), bv = random_vector(4, 34, -1, 1);
-  const auto mv = random_vector(4, 35, -1, 1), vv = random_vector(4, 36, 0.5f, 2);
-  const auto z = ref::conv2d(s, to_double(xv), to_double(wv), {});
-  const auto want = ref::batch_norm_eval(z, s.ho() * s.wo(), 4, to_double(gv), to_double(bv), to_double(mv),
-                                         to_double(vv), 1e-5);
+  const auto xv = test::mt19937_floats(size_t(s.n * s.h * s.w * s.cin), 31, -1, 1);
+  auto wv = test::mt19937_floats(size_t(s.cout * 9 * s.cin), 32, -1, 1);
+  const auto gv = test::mt19937_floats(4, 33, 0.5f, 1.5f), bv = test::mt19937_floats(4, 34, -1, 1);
+  const auto mv = test::mt19937_floats(4, 35, -1, 1), vv = test::mt19937_floats(4, 36, 0.5f, 2);
+  const auto z = ref::conv2d(s, test::widen(xv), test::widen(wv), {});
+  const auto want = ref::batch_norm_eval(z, s.ho() * s.wo(), 4, test::widen(gv), test::widen(bv),
+                                         test::widen(mv), test::widen(vv), 1e-5);
   std::vector<float> bias;
   ops::fold_batch_norm(wv, bias, gv, bv, mv, vv, 1e-5f);
-  const auto got = ref::conv2d(s, to_double(xv), to_double(wv), to_double(bias));
+  const auto got = ref::conv2d(s, test::widen(xv), test::widen(wv), test::widen(bias));
   EXPECT_TRUE(ref::all_close(std::vector<float>(got.begin(), got.end()), want, 1e-5, 1e-5));
   std::vector<float> bad_var = vv;
   bad_var[2] = -1;
@@ -231,8 +218,9 @@ TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
   const Shape shape{2, 5, 3, 6};
   const int64_t m = 30, c = 6;
   const size_t n = size_t(m * c);
-  const auto xv = random_vector(n, 41, -2, 4), tv = random_vector(n, 42, -1, 1);
-  const auto gv = random_vector(size_t(c), 43, 0.5f, 1.5f), bv = random_vector(size_t(c), 44, -1, 1);
+  const auto xv = test::mt19937_floats(n, 41, -2, 4), tv = test::mt19937_floats(n, 42, -1, 1);
+  const auto gv = test::mt19937_floats(size_t(c), 43, 0.5f, 1.5f),
+             bv = test::mt19937_floats(size_t(c), 44, -1, 1);
   nn::Tape tape(ctx());
   const Tensor x = Tensor::from(ctx(), shape, xv, "x");
   nn::Parameter gamma, beta;
@@ -255,7 +243,7 @@ TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
     for (size_t i = 0; i < n; ++i) l += (f.y[i] - tv[i]) * (f.y[i] - tv[i]);
     return l / double(n);
   };
-  const std::vector<std::vector<double>> base{to_double(xv), to_double(gv), to_double(bv)};
+  const std::vector<std::vector<double>> base{test::widen(xv), test::widen(gv), test::widen(bv)};
   const Tensor* leaves[3] = {&x, &gamma.value, &beta.value};
   for (size_t which = 0; which < 3; ++which) {
     SCOPED_TRACE(leaves[which]->name());
@@ -268,7 +256,7 @@ TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
       mm[which][i] -= 1e-5;
       fd[i] = (ref_loss(p[0], p[1], p[2]) - ref_loss(mm[0], mm[1], mm[2])) / 2e-5;
     }
-    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
+    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * test::max_abs(fd), 1e-4));
   }
 }
 
@@ -280,12 +268,12 @@ TEST_F(BatchNorm, GpuFoldMatchesDoubleReference) {
     for (const bool with_bias : {false, true}) {
       SCOPED_TRACE(shape_string(wshape) + (with_bias ? " with bias" : " no bias"));
       const int64_t c = wshape[0], per = shape_numel(wshape) / c;
-      const auto wv = random_vector(size_t(c * per), seed++, -1, 1),
-                 cb = random_vector(size_t(c), seed++, -1, 1);
-      const auto gv = random_vector(size_t(c), seed++, 0.5f, 1.5f),
-                 bv = random_vector(size_t(c), seed++, -1, 1);
-      const auto mv = random_vector(size_t(c), seed++, -1, 1),
-                 vv = random_vector(size_t(c), seed++, 0.01f, 3);
+      const auto wv = test::mt19937_floats(size_t(c * per), seed++, -1, 1),
+                 cb = test::mt19937_floats(size_t(c), seed++, -1, 1);
+      const auto gv = test::mt19937_floats(size_t(c), seed++, 0.5f, 1.5f),
+                 bv = test::mt19937_floats(size_t(c), seed++, -1, 1);
+      const auto mv = test::mt19937_floats(size_t(c), seed++, -1, 1),
+                 vv = test::mt19937_floats(size_t(c), seed++, 0.01f, 3);
       const Tensor w = Tensor::from(ctx(), wshape, wv, "w"), bias = Tensor::from(ctx(), {c}, cb, "cb");
       const Tensor g = Tensor::from(ctx(), {c}, gv, "g"), b = Tensor::from(ctx(), {c}, bv, "b");
       const Tensor mean = Tensor::from(ctx(), {c}, mv, "mean"), var = Tensor::from(ctx(), {c}, vv, "var");
@@ -336,19 +324,20 @@ TEST_F(BatchNorm, ModuleKeepsTorchBuffersAndOptimizersLeaveThemAlone) {
 
   const Shape shape{3, 7, 5};  // 21 rows
   const int64_t m = 21, c = 5;
-  const auto gv = random_vector(size_t(c), 70, 0.5f, 1.5f), bv = random_vector(size_t(c), 71, -1, 1);
+  const auto gv = test::mt19937_floats(size_t(c), 70, 0.5f, 1.5f),
+             bv = test::mt19937_floats(size_t(c), 71, -1, 1);
   net.bn->weight().value.upload(gv);
   net.bn->bias().value.upload(bv);
   std::vector<double> rm(size_t(c), 0.0), rv(size_t(c), 1.0);
   uint64_t version = net.arena().version();
   for (uint32_t step = 0; step < 2; ++step) {
-    const auto xv = random_vector(size_t(m * c), 72 + step, -2, 4);
+    const auto xv = test::mt19937_floats(size_t(m * c), 72 + step, -2, 4);
     vk::Recorder rec(ctx());
     const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"));
     rec.submit_and_wait();
     EXPECT_GT(net.arena().version(), version);
     version = net.arena().version();
-    const auto want = ref::batch_norm_train(to_double(xv), m, c, to_double(gv), to_double(bv), 1e-5);
+    const auto want = ref::batch_norm_train(test::widen(xv), m, c, test::widen(gv), test::widen(bv), 1e-5);
     EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 0));
     for (size_t i = 0; i < size_t(c); ++i) {
       rm[i] = 0.9 * rm[i] + 0.1 * want.mean[i];
@@ -360,14 +349,15 @@ TEST_F(BatchNorm, ModuleKeepsTorchBuffersAndOptimizersLeaveThemAlone) {
   EXPECT_EQ(net.bn->num_batches_tracked().value.download<float>(), std::vector<float>{2.0f});
 
   net.eval();
-  const auto xv = random_vector(size_t(m * c), 80, -2, 4);
+  const auto xv = test::mt19937_floats(size_t(m * c), 80, -2, 4);
   {
     vk::Recorder rec(ctx());
     const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"));
     rec.submit_and_wait();
     EXPECT_TRUE(ref::all_close(
         y.download<float>(),
-        ref::batch_norm_eval(to_double(xv), m, c, to_double(gv), to_double(bv), rm, rv, 1e-5), 2e-5, 1e-6));
+        ref::batch_norm_eval(test::widen(xv), m, c, test::widen(gv), test::widen(bv), rm, rv, 1e-5), 2e-5,
+        1e-6));
   }
   net.train();
   {
@@ -381,8 +371,9 @@ TEST_F(BatchNorm, ModuleKeepsTorchBuffersAndOptimizersLeaveThemAlone) {
   vk::Recorder rec(ctx());
   net.zero_grad(rec);
   const Tensor y = net.bn->forward(rec, Tensor::from(ctx(), shape, xv, "x"), &tape);
-  tape.backward(rec, nn::mse_loss(rec, &tape, y,
-                                  Tensor::from(ctx(), shape, random_vector(size_t(m * c), 81, -1, 1), "t")));
+  tape.backward(
+      rec, nn::mse_loss(rec, &tape, y,
+                        Tensor::from(ctx(), shape, test::mt19937_floats(size_t(m * c), 81, -1, 1), "t")));
   rec.submit_and_wait();
   nn::AdamWOptions adam_options;
   adam_options.weight_decay = 0.5;
