@@ -20,6 +20,7 @@
 
 #include "engine/nn/coarse_to_fine.h"
 #include "engine/ops/tsdf_occupancy.h"
+#include "host/fragments/backproject_view.h"
 #include "tests/support/box_room.h"
 #include "tests/support/test_device.h"
 
@@ -68,17 +69,7 @@ Fixture make_fixture(vk::Context& ctx) {
     level.features = Tensor::from(ctx, {9, h, w, c}, feats, "features");
     level.image_width = kWidth;
     level.image_height = kHeight;
-    for (const auto& pose : poses) {
-      ops::BackprojectView v;
-      Eigen::Matrix3d Ks = K;
-      Ks.topRows<2>() /= factor;
-      const Eigen::Matrix4d w2c = pose.inverse();
-      for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col) v.K[size_t(3 * r + col)] = Ks(r, col);
-      for (int r = 0; r < 4; ++r)
-        for (int col = 0; col < 4; ++col) v.world_to_camera[size_t(4 * r + col)] = w2c(r, col);
-      level.views.push_back(v);
-    }
+    for (const auto& pose : poses) level.views.push_back(host::backproject_view(K, pose, factor));
     f.images.push_back(std::move(level));
   }
   return f;

@@ -18,6 +18,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/sparse_voxels.h"
+#include "host/fragments/backproject_view.h"
 #include "host/volume_net/sparse_unet.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/linear.h"
@@ -424,17 +425,7 @@ TEST_F(SparseUNet, CoarseToFinePassWithTheUNet) {
           f.insert(f.end(), {d[size_t(y * factor * w + x * factor)], float(rng.uniform(-1, 1))});
     }
     level.features = Tensor::from(ctx(), {9, ih, iw, 2}, f, "features");
-    for (const auto& pose : poses) {
-      ops::BackprojectView v;
-      Eigen::Matrix3d Ks = K;
-      Ks.topRows<2>() /= factor;
-      const Eigen::Matrix4d w2c = pose.inverse();
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) v.K[size_t(3 * r + c)] = Ks(r, c);
-      for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) v.world_to_camera[size_t(4 * r + c)] = w2c(r, c);
-      level.views.push_back(v);
-    }
+    for (const auto& pose : poses) level.views.push_back(host::backproject_view(K, pose, factor));
     images.push_back(std::move(level));
   }
   SparseVoxelNet net(SparseUNetConfig::tiny());

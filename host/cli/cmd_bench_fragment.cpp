@@ -19,6 +19,7 @@
 #include "engine/vk/recorder.h"
 #include "host/backbone/mnasnet_fpn.h"
 #include "host/cli/commands.h"
+#include "host/fragments/backproject_view.h"
 #include "host/fragments/fragment_volume.h"
 #include "host/synth/camera_path.h"
 #include "host/synth/gpu_renderer.h"
@@ -110,17 +111,8 @@ std::vector<nn::LevelImages> level_images(vk::Context& ctx, const FragmentBenchO
     li.features = maps[size_t(l)];
     li.image_width = int(w);
     li.image_height = int(h);
-    for (const host::CameraView& v : r.views) {
-      ops::BackprojectView bv;
-      Eigen::Matrix3d Ks = v.K;
-      Ks.topRows<2>() /= factor[l];
-      const Eigen::Matrix4d w2c = v.pose.inverse();
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) bv.K[size_t(3 * i + j)] = Ks(i, j);
-      for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) bv.world_to_camera[size_t(4 * i + j)] = w2c(i, j);
-      li.views.push_back(bv);
-    }
+    for (const host::CameraView& v : r.views)
+      li.views.push_back(host::backproject_view(v.K, v.pose, factor[l]));
     images.push_back(std::move(li));
   }
   return images;
