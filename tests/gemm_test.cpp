@@ -1,7 +1,7 @@
 // ops::gemm against the double-precision reference, for every formulation (the CPU subgroup-rotation
-// kernel on packed operands, or unpacked ones where k is contiguous and K a multiple of 16, and the CPU
-// direct small-problem kernel, each forced by GemmOptions::path, and the GPU shared-memory tiled kernel,
-// forced by its own context), all transpose combinations, alpha/beta, bias with each activation, odd
+// kernel on packed operands, or unpacked ones where k is contiguous and K a multiple of the tile's k-unroll,
+// and the CPU direct small-problem kernel, each forced by GemmOptions::path, and the GPU shared-memory tiled
+// kernel, forced by its own context), all transpose combinations, alpha/beta, bias with each activation, odd
 // sizes, chunked packing and split grids.
 //
 // Tolerance: |C - C_ref| <= 2e-7 * (K + 4) * (|alpha| S + |beta| |C0| + |bias|) + 1e-6 per element, where
@@ -36,6 +36,7 @@ struct Case {
   Activation act = Activation::none;
   uint64_t max_packed_bytes = 0;
   ops::GemmPath path = ops::GemmPath::packed;
+  ops::GemmTile tile;  // automatic unless a test forces one
 };
 
 std::string describe(const Case& c) {
@@ -70,6 +71,7 @@ void check_case(vk::Context& ctx, const Case& c, uint32_t seed) {
   o.activation = c.act;
   o.max_packed_bytes = c.max_packed_bytes;
   o.path = c.path;
+  o.tile = c.tile;
   if (c.bias) o.bias = Tensor::from(ctx, {c.n}, bias, "bias");
   vk::Recorder rec(ctx);
   ops::gemm(rec, ta, tb, tc, o);
@@ -152,6 +154,42 @@ TEST_F(Gemm, SizesAndTransposes) {
       c.trans_b = t & 2;
       check_both(c, seed++);
     }
+}
+
+// Every tile the automatic choice can take (k-major and accumulator-major orders), forced, on shapes with
+// partial row and column blocks and K padding, with the fused epilogue, plus a forced tile off the list.
+TEST_F(Gemm, EveryRotationTile) {
+  vk::Context& ctx = context(Kernels::cpu);
+  if (ops::gemm_kernel_name(ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
+  std::vector<ops::GemmTile> tiles;
+  for (const ops::GemmTileSpeed& s : ops::gemm_rotate_tiles()) tiles.push_back(s.tile);
+  tiles.push_back({3, 3, 12});
+  uint32_t seed = 300;
+  for (const ops::GemmTile& tile : tiles) {
+    SCOPED_TRACE(ops::gemm_describe(ctx, 77, 45, 37, tile));
+    for (const auto& s : {std::array<int64_t, 3>{77, 45, 37}, {9, 70, 100}, {140, 33, 16}}) {
+      Case c{s[0], s[1], s[2]};
+      c.tile = tile;
+      c.trans_b = seed % 2 == 1;
+      c.beta = 0.5f;
+      c.bias = true;
+      c.act = Activation::relu;
+      check_case(ctx, c, seed++);
+    }
+  }
+  Case bad{8, 8, 8};
+  bad.tile = {2, 0, 16};
+  EXPECT_THROW(check_case(ctx, bad, 1), Error);
+}
+
+// The automatic choice: the widest tile where N fills it, narrower ones where its columns would be
+// mostly padding.
+TEST_F(Gemm, TileFollowsTheShape) {
+  vk::Context& ctx = context(Kernels::cpu);
+  if (ops::gemm_kernel_name(ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
+  EXPECT_NE(ops::gemm_describe(ctx, 1024, 1024, 1024).find("rotate 32x32"), std::string::npos);
+  EXPECT_NE(ops::gemm_describe(ctx, 19200, 16, 288).find("x16 rows"), std::string::npos);
+  EXPECT_NE(ops::gemm_describe(ctx, 19200, 8, 288).find("x8 rows"), std::string::npos);
 }
 
 TEST_F(Gemm, AlphaAndBetaReadC) {
@@ -238,11 +276,11 @@ TEST_F(Gemm, ChunkedPackingAndSplitGrids) {
   }
 }
 
-// Where K is a multiple of the rotation kernel's k-unroll (16), an operand stored with k contiguous (A,
-// or B stored N x K) and re-read by at most kUnpackedMaxReuse columns (rows) is read unpacked: odd M and N
-// (partial 8-row blocks), every transpose, row and column chunks starting past 0 (rows past a chunk's end
-// repeat its last row), alpha, beta and a bias; the profile shows which operands were packed (a k-strided one
-// still is, by the transposing path where its leading dimension is a multiple of 4: 44 and 36).
+// Where K is a multiple of the rotation kernel's k-unroll (8 or 16, by tile), an operand stored with k
+// contiguous (A, or B stored N x K) and re-read by at most kUnpackedMaxReuse columns (rows) is read unpacked:
+// odd M and N (partial 8-row blocks), every transpose, row and column chunks starting past 0 (rows past a
+// chunk's end repeat its last row), alpha, beta and a bias; the profile shows which operands were packed (a
+// k-strided one still is, by the transposing path where its leading dimension is a multiple of 4: 44 and 36).
 TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
   vk::ContextOptions o;
   o.kernels = vk::KernelTarget::cpu;

@@ -16,7 +16,7 @@ constexpr VkFormat kVec4 = VK_FORMAT_R32G32B32A32_SFLOAT;
 constexpr VkFormat kScalar = VK_FORMAT_R32_SFLOAT;
 constexpr uint32_t kRowsPerChunk = 256;  // direct_dw: fixed, so the weight gradient's summation order is too
 constexpr int64_t kChunkRowAlign = 64;   // im2col chunks start at multiples of 64 output pixels
-constexpr uint32_t kPackTexels = 4;      // im2col_pack: packed texels per invocation
+constexpr uint32_t kPackTexels = 4;      // im2col_pack: packed texels per invocation, where k4 allows
 
 // Matches shaders/conv2d/conv_push.glsl (the geometry goes in specialization constants 10-20).
 struct ConvPush {
@@ -133,10 +133,12 @@ void implicit_gemm(vk::Recorder& rec, const Tensor& x, const Geometry& g, const 
     c.m0 = row0;
     c.total = rows;
     const uint32_t blocks = uint32_t(packed.numel() / (4 * 8 * int64_t(k4)));
+    // k4 is a multiple of the GEMM tile's k-unroll / 4 (2 for ku8): as many texels as divide it.
+    const uint32_t texels = k4 % kPackTexels == 0 ? kPackTexels : k4 % 2 == 0 ? 2 : 1;
     r.dispatch(conv_pipeline(ctx, "conv2d/im2col_pack", g, p,
-                             vk::SpecConstants().set(1, width).set(2, k4).set(3, kPackTexels)),
+                             vk::SpecConstants().set(1, width).set(2, k4).set(3, texels)),
                {x.arg(width == 4 ? kVec4 : kScalar), packed.arg(kVec4)}, c,
-               {div_up(k4 * 8 / kPackTexels, kLocal1D), blocks, 1},
+               {div_up(k4 * 8 / texels, kLocal1D), blocks, 1},
                {"conv2d_im2col_pack", std::to_string(rows) + "x" + std::to_string(kdim), 0.0,
                 4.0 * double(packed.numel()) * 2.0});
   };

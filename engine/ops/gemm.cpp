@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <thread>
 
 #include "engine/ops/op_util.h"
 #include "engine/ops/rows.h"
@@ -22,10 +24,14 @@ struct Dims {
   uint32_t m, n, k;
 };
 
-// The rotation kernel's register tile: 8*tm rows x 8*c8 columns per subgroup, k unrolled by ku.
-struct RotateTile {
-  uint32_t tm, c8, ku;
-};
+using RotateTile = GemmTile;
+
+// Tiles with more than 32 accumulators (8-lane vectors) run their multiply-adds accumulator-major
+// (shaders/gemm/rotate ACC_MAJOR): their accumulators live on the stack, and that order loads and
+// stores each once per loop iteration instead of once per multiply-add.
+bool acc_major(const RotateTile& t) {
+  return t.tm * t.c8 * 8 > 32;
+}
 
 struct RotatePush {
   uint32_t rows, cols, n, k4, row0, col0;
@@ -102,9 +108,37 @@ bool rotate_supported(const vk::DeviceCaps& caps) {
   return caps.subgroup_size == kLanes;
 }
 
-RotateTile choose_tile(const Dims& d) {
-  (void)d;
-  return {2, 2, 16};
+uint32_t round_up(uint32_t v, uint32_t m);
+
+// The workers a CPU device runs workgroups on (lavapipe: one per core by default).
+uint32_t cpu_workers() {
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Estimated time of one tile for a problem: its padded work at its measured speed, times the idle
+// share of the last round of workgroups over the device's workers.
+double tile_cost(const GemmTileSpeed& s, const Dims& d) {
+  const RotateTile& t = s.tile;
+  const double rows = round_up(d.m, kLanes * t.tm), cols = round_up(d.n, kLanes * t.c8);
+  const double work = rows * cols * round_up(d.k, t.ku);
+  const double groups = std::ceil(rows / (kLanes * t.tm * (kRotateWG / kLanes))) * (cols / (kLanes * t.c8));
+  const double workers = cpu_workers();
+  return work / s.gflops * (std::ceil(groups / workers) * workers / groups);
+}
+
+RotateTile choose_tile(const Dims& d, const GemmTile& forced) {
+  if (!forced.automatic()) {
+    require(forced.tm >= 1 && forced.c8 >= 1 && forced.ku >= 4 && forced.ku % 4 == 0, kOp,
+            "a forced rotation tile needs tm, c8 >= 1 and ku a multiple of 4 (got " +
+                std::to_string(forced.tm) + ", " + std::to_string(forced.c8) + ", " +
+                std::to_string(forced.ku) + ")");
+    return forced;
+  }
+  const auto& tiles = gemm_rotate_tiles();
+  const GemmTileSpeed* best = &tiles.front();
+  for (const GemmTileSpeed& s : tiles)
+    if (tile_cost(s, d) < tile_cost(*best, d)) best = &s;
+  return best->tile;
 }
 
 uint32_t round_up(uint32_t v, uint32_t m) {
@@ -148,10 +182,9 @@ void pack(vk::Recorder& rec, const char* operand, const Tensor& src, bool k_cont
 
 // Whether the rotation kernel reads a k-contiguous operand (rows of A, or rows of B^T stored N x K)
 // straight from its storage instead of a packed copy: rgba32f texels of k = 4q..4q+3 per row, no K
-// padding (K a multiple of the k-unroll). With the k-unroll of 16 each lane reads one whole 64-byte
-// line of its row per step, but 8 lines per fetch instead of 2 (and rows 4 KiB apart share cache
-// sets), so the kernel is ~5% slower: only where `reuse` (how many columns of C, or rows, re-read the
-// operand) is small enough that packing costs more.
+// padding (K a multiple of the k-unroll). Each fetch then touches 8 cache lines instead of 2 (and rows
+// 4 KiB apart share cache sets), so the kernel is slower: only where `reuse` (how many columns of C, or
+// rows, re-read the operand) is small enough that packing costs more (kUnpackedMaxReuse).
 bool reads_unpacked(const Tensor& x, bool k_contiguous, uint32_t reuse, const Dims& d, const RotateTile& t) {
   return k_contiguous && reuse <= kUnpackedMaxReuse && d.k % t.ku == 0 && x.offset() % 16 == 0 &&
          uint64_t(x.numel()) / 4 <= x.context().caps().max_texel_buffer_elements;
@@ -181,7 +214,8 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
                                              .set(2, t.c8)
                                              .set(3, t.ku)
                                              .set_bool(4, a_rows != nullptr)
-                                             .set_bool(5, b_rows)};
+                                             .set_bool(5, b_rows)
+                                             .set_bool(6, acc_major(t))};
   if (caps.subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;
@@ -204,18 +238,19 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
           a_rows ? *a_rows
                  : Tensor::empty(ctx, {int64_t(row_blocks) * row_unit * k4 * 4}, DType::f32, "gemm.a_packed");
       if (!a_rows) pack_a(rec, row0, rows, k4, ap);
-      const RotatePush push{rows,
-                            cols,
-                            d.n,
-                            k4,
-                            row0,
-                            col0,
-                            o.alpha,
-                            o.beta,
-                            uint32_t(o.activation),
-                            o.bias.defined() ? 1u : 0u,
-                            d.k / 4,  // unpacked rows of A and B^T: K (a multiple of 16) floats each
-                            d.k / 4};
+      const RotatePush push{
+          rows,
+          cols,
+          d.n,
+          k4,
+          row0,
+          col0,
+          o.alpha,
+          o.beta,
+          uint32_t(o.activation),
+          o.bias.defined() ? 1u : 0u,
+          d.k / 4,  // unpacked rows of A and B^T: K (a multiple of the k-unroll) floats each
+          d.k / 4};
       const uint32_t subgroups = kRotateWG / kLanes;
       vk::OpStats s = total;
       const double share = double(rows) * cols / (double(d.m) * d.n);
@@ -356,7 +391,14 @@ std::string gemm_kernel_name(vk::Context& ctx) {
   return use_rotate(ctx) ? "rotate" : "tiled";
 }
 
-std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k) {
+const std::vector<GemmTileSpeed>& gemm_rotate_tiles() {
+  // Kernel-only speeds from `uniplane bench gemm --tile ...` on lavapipe (2 Zen 5 cores), quiet machine.
+  static const std::vector<GemmTileSpeed> tiles{
+      {{4, 4, 8}, 97}, {{4, 2, 8}, 91}, {{2, 2, 16}, 84}, {{4, 1, 8}, 76}, {{2, 1, 16}, 66}};
+  return tiles;
+}
+
+std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k, const GemmTile& tile) {
   if (!use_rotate(ctx)) return "tiled 64x64x16 " + std::string(tiled_tm(ctx) == 4 ? "4x4" : "8x4");
   const double flops = 2.0 * double(m) * double(n) * double(k);
   if (flops <= kDirectVec4GemmMaxFlops) {
@@ -364,9 +406,9 @@ std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k) {
     return "direct " + std::to_string(t.tm) + "x" + std::to_string(t.tn) + " per invocation" +
            (flops <= kDirectGemmMaxFlops ? "" : " (where both operands take vec4 loads, else rotate)");
   }
-  const RotateTile t = choose_tile({uint32_t(m), uint32_t(n), uint32_t(k)});
+  const RotateTile t = choose_tile({uint32_t(m), uint32_t(n), uint32_t(k)}, tile);
   return "rotate " + std::to_string(8 * t.tm) + "x" + std::to_string(8 * t.c8) + " rows x cols/subgroup, ku" +
-         std::to_string(t.ku);
+         std::to_string(t.ku) + (acc_major(t) ? " accumulator-major" : "");
 }
 
 void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, const GemmOptions& o) {
@@ -385,7 +427,7 @@ void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, 
       return gemm_direct(rec, a, b, c, o, d);
   }
   if (use_rotate(ctx)) {
-    const RotateTile t = choose_tile(d);
+    const RotateTile t = choose_tile(d, o.tile);
     // A single 8*tm-row block of packed A must fit one binding; absurd K falls back to the tiled kernel.
     const uint64_t block = uint64_t(kLanes) * std::max(t.tm, t.c8) * round_up(d.k, t.ku) * 4;
     if (block <= ctx.caps().max_storage_buffer_range) {
@@ -404,9 +446,13 @@ void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c, 
 }
 
 bool gemm_accepts_packed_a(vk::Context& ctx, int64_t k) {
-  const RotateTile t = choose_tile({1, 1, uint32_t(std::min<int64_t>(k, UINT32_MAX))});
-  return use_rotate(ctx) && uint64_t(kLanes) * std::max(t.tm, t.c8) * round_up(uint32_t(k), t.ku) * 4 <=
-                                ctx.caps().max_storage_buffer_range;
+  // The largest block any automatic tile packs: 8 * max(tm, c8) rows of K (padded to the tile's ku).
+  uint64_t block = 0;
+  for (const GemmTileSpeed& s : gemm_rotate_tiles())
+    block =
+        std::max<uint64_t>(block, uint64_t(kLanes) * std::max(s.tile.tm, s.tile.c8) *
+                                      round_up(uint32_t(std::min<int64_t>(k, UINT32_MAX)), s.tile.ku) * 4);
+  return use_rotate(ctx) && block <= ctx.caps().max_storage_buffer_range;
 }
 
 void gemm_packed_a(vk::Recorder& rec, int64_t m, int64_t k, const GemmPackA& pack_a, const Tensor& b,
@@ -429,7 +475,10 @@ void gemm_packed_a(vk::Recorder& rec, int64_t m, int64_t k, const GemmPackA& pac
   vk::Context& ctx = c.context();
   require(gemm_accepts_packed_a(ctx, k), kOp, "this device does not use the packed (rotate) kernel");
   const Dims d{checked_u32(m, kOp, "M"), checked_u32(n, kOp, "N"), checked_u32(k, kOp, "K")};
-  const RotateTile t = choose_tile(d);
+  const RotateTile t = choose_tile(d, o.tile);
+  require(uint64_t(kLanes) * std::max(t.tm, t.c8) * round_up(d.k, t.ku) * 4 <=
+              ctx.caps().max_storage_buffer_range,
+          kOp, "one 8*tm-row block of the forced tile's packed A exceeds the device's binding limit");
   require_loop_iterations(ctx, uint64_t(d.k) / t.ku + 1, d);
   gemm_rotate(rec, pack_a, b, c, o, d, t);
 }

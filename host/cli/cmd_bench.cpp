@@ -35,7 +35,12 @@ void add_bench_gemm(CLI::App& bench, GlobalOptions& g) {
                                                                        {"direct", ops::GemmPath::direct}}));
   cmd->add_option("--peer-threads", o->peer_threads, "OpenMP threads of the Eigen peer")
       ->capture_default_str();
-  cmd->callback([o, &g] {
+  auto tile = std::make_shared<std::string>();
+  cmd->add_option("--tile", *tile,
+                  "Force the CPU rotation kernel's tile: ROWSxCOLSxKU per subgroup, e.g. 32x32x8 "
+                  "(default: chosen per shape)");
+  cmd->callback([o, tile, &g] {
+    if (!tile->empty()) o->tile = bench::parse_gemm_tile(*tile);
     vk::ContextOptions co = context_options(g);
     co.profile = true;  // the kernel-only figure comes from per-dispatch timestamps
     vk::Context ctx(co);

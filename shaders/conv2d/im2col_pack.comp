@@ -3,16 +3,16 @@
 // The implicit-GEMM scheme's A operand: the im2col patch matrix (row = output pixel m0 + row, columns
 // (ky, kx, c)), written straight into the GEMM rotation kernel's packed layout (shaders/gemm/pack.comp):
 // texel (block * k4 + q) * 8 + lane holds columns 4q..4q+3 of row block * 8 + lane, zero for rows at or
-// past p.total and columns at or past k k Cin. Four texels q = 4 qq .. 4 qq + 3 per invocation (each
-// subgroup costs llvmpipe ~100 cycles before it does anything; K4 is a multiple of 4, K being padded to
-// the kernel's k-unroll of 16). Grid: x = qq * 8 + lane over one 8-row block, y = blocks.
+// past p.total and columns at or past k k Cin. QPI texels q = QPI qq .. QPI qq + QPI - 1 per invocation
+// (each subgroup costs llvmpipe ~100 cycles before it does anything; the host takes 4 where K4, padded
+// to the kernel's k-unroll, allows). Grid: x = qq * 8 + lane over one 8-row block, y = blocks.
 // W = 4 (Cin % 4 == 0): the four columns are four channels of one tap, one rgba32f fetch of x;
 // W = 1: four r32f fetches, each with its own tap.
 #include "conv_push.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint W = 4;
 layout(constant_id = 2) const uint K4 = 1;
-layout(constant_id = 3) const uint QPI = 4;  // texels per invocation: 1 or 4  // packed columns / 4 (K padded to the kernel's k-unroll)
+layout(constant_id = 3) const uint QPI = 4;  // texels per invocation, a divisor of K4
 layout(binding = 0) uniform samplerBuffer x_t;  // rgba32f (W = 4) or r32f
 layout(binding = 1, rgba32f) uniform writeonly imageBuffer packed;
 

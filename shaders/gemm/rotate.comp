@@ -23,6 +23,11 @@ layout(constant_id = 3) const uint KU = 16;  // k unroll, a multiple of 4
 // the chunk's end repeat the last valid one (their results are not stored).
 layout(constant_id = 4) const bool A_ROWS = false;
 layout(constant_id = 5) const bool B_ROWS = false;
+// The order of the multiply-adds within one loop iteration: k outermost (every accumulator takes one
+// step at a time), or accumulator-major (see below). llvmpipe measured at 1024^3: k-major is better for
+// the 2x16 tile (32 accumulators, about all of the 32 vector registers), accumulator-major for 4x16
+// and 4x32 (64 and 128 accumulators, most of them spilled to the stack).
+layout(constant_id = 6) const bool ACC_MAJOR = false;
 // Read as image buffers: llvmpipe inlines imageLoad, while texelFetch is a call that makes LLVM spill
 // the accumulators around it (research/lavapipe-perf.md: 90.5 vs 87.5 GFLOP/s).
 layout(binding = 0, rgba32f) uniform readonly imageBuffer a_packed;
@@ -76,12 +81,23 @@ void main() {
     [[unroll]] for (uint c = 0; c < C8; ++c)
       [[unroll]] for (uint q = 0; q < Q; ++q)
         b[c][q] = imageLoad(b_packed, int(b_row[c] + (k + q) * b_step));
-    [[unroll]] for (uint kk = 0; kk < KU; ++kk)
+    if (ACC_MAJOR) {
+      // All KU steps of one rotation before the next: each accumulator is loaded and stored once per
+      // loop iteration where the tile's accumulators do not fit the registers.
       [[unroll]] for (uint c = 0; c < C8; ++c)
-        [[unroll]] for (uint r = 0; r < 8; ++r) {
-          const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
-          [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
-        }
+        [[unroll]] for (uint r = 0; r < 8; ++r)
+          [[unroll]] for (uint kk = 0; kk < KU; ++kk) {
+            const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
+            [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
+          }
+    } else {
+      [[unroll]] for (uint kk = 0; kk < KU; ++kk)
+        [[unroll]] for (uint c = 0; c < C8; ++c)
+          [[unroll]] for (uint r = 0; r < 8; ++r) {
+            const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
+            [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
+          }
+    }
   }
 
   // Bias for column 8c + l, rotated like B so each lane gets the columns it holds.

@@ -40,6 +40,18 @@ std::vector<float> a_chunk(const std::vector<float>& a, int64_t m, int64_t k, bo
 
 }  // namespace
 
+ops::GemmTile parse_gemm_tile(const std::string& text) {
+  unsigned rows = 0, cols = 0, ku = 0;
+  char tail = 0;
+  const std::string rule = "bench gemm: --tile '" + text + "' must be ROWSxCOLSxKU, ";
+  if (std::sscanf(text.c_str(), "%ux%ux%u%c", &rows, &cols, &ku, &tail) != 3)
+    throw Error(rule + "three numbers separated by 'x' (e.g. 32x32x8)");
+  if (rows == 0 || rows % 8 != 0 || cols == 0 || cols % 8 != 0 || ku == 0 || ku % 4 != 0 || rows > 64 ||
+      cols > 64 || ku > 32)
+    throw Error(rule + "rows and columns multiples of 8 up to 64, KU a multiple of 4 up to 32");
+  return {rows / 8, cols / 8, ku};
+}
+
 int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& out) {
   if (o.m < 1 || o.n < 1 || o.k < 1 || o.repeats < 1)
     throw Error("bench gemm: M, N, K and --repeats must be >= 1");
@@ -70,6 +82,7 @@ int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& ou
   g.trans_a = o.trans_a;
   g.trans_b = o.trans_b;
   g.path = o.path;
+  g.tile = o.tile;
 
   auto run_once = [&] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -127,9 +140,9 @@ int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& ou
                gf_peer = flops / t_peer * 1e-9;
   out << "gemm " << m << "x" << n << "x" << k << " " << (o.trans_a ? "t" : "n") << (o.trans_b ? "t" : "n")
       << " (M x N x K, op(A) op(B)) on " << ctx.caps().name << ", kernel '"
-      << (o.path == ops::GemmPath::automatic ? ops::gemm_describe(ctx, m, n, k)
+      << (o.path == ops::GemmPath::automatic ? ops::gemm_describe(ctx, m, n, k, o.tile)
           : o.path == ops::GemmPath::direct  ? std::string("direct (forced)")
-                                             : std::string("packed (forced)"))
+                                             : "packed (forced): " + ops::gemm_describe(ctx, m, n, k, o.tile))
       << "', " << ta.size() << " call(s), median of " << o.repeats << " repeats\n";
   out << "  shader, pack + kernel (wall, submit to fence): " << fmt("%8.3f", t_wall * 1e3) << " ms  "
       << fmt("%7.1f", gf_wall) << " GFLOP/s\n";
