@@ -36,7 +36,7 @@ bool acc_major(const RotateTile& t) {
 struct RotatePush {
   uint32_t rows, cols, n, k4, row0, col0;
   float alpha, beta;
-  uint32_t act, has_bias;
+  uint32_t has_bias;
   uint32_t a_ld4, b_ld4;  // texels per row of A / B^T where the kernel reads them unpacked
 };
 struct PackPush {
@@ -215,7 +215,9 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
                                              .set(3, t.ku)
                                              .set_bool(4, a_rows != nullptr)
                                              .set_bool(5, b_rows)
-                                             .set_bool(6, acc_major(t))};
+                                             .set_bool(6, acc_major(t))
+                                             .set(7, uint32_t(o.activation))
+                                             .set_bool(8, o.beta != 0.0f)};
   if (caps.subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;
@@ -239,16 +241,7 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
                  : Tensor::empty(ctx, {int64_t(row_blocks) * row_unit * k4 * 4}, DType::f32, "gemm.a_packed");
       if (!a_rows) pack_a(rec, row0, rows, k4, ap);
       const RotatePush push{
-          rows,
-          cols,
-          d.n,
-          k4,
-          row0,
-          col0,
-          o.alpha,
-          o.beta,
-          uint32_t(o.activation),
-          o.bias.defined() ? 1u : 0u,
+          rows,    cols, d.n, k4, row0, col0, o.alpha, o.beta, o.bias.defined() ? 1u : 0u,
           d.k / 4,  // unpacked rows of A and B^T: K (a multiple of the k-unroll) floats each
           d.k / 4};
       const uint32_t subgroups = kRotateWG / kLanes;
@@ -268,7 +261,7 @@ void gemm_rotate(vk::Recorder& rec, const GemmPackA& pack_a, const Tensor& b, co
 struct DirectPush {
   uint32_t m, n, k, col_tiles, tiles;
   float alpha, beta;
-  uint32_t act, has_bias;
+  uint32_t has_bias;
 };
 constexpr uint32_t kDirectWG = 32;
 constexpr uint32_t kDirectMinTiles = 64;  // 2 workgroups: both cores busy
@@ -328,11 +321,11 @@ void gemm_direct(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tens
     sc.set(3, va).set(4, vb);
   else
     sc.set_bool(3, o.trans_a).set_bool(4, o.trans_b);
+  sc.set(5, uint32_t(o.activation)).set_bool(6, o.beta != 0.0f);
   const vk::Pipeline& pl = ctx.pipelines().get(vec4 ? "gemm/direct_vec4" : "gemm/direct", sc);
   const uint32_t col_tiles = div_up(d.n, t.tn);
   const uint32_t tiles = checked_u32(int64_t(col_tiles) * div_up(d.m, t.tm), kOp, "direct tiles");
-  const DirectPush push{
-      d.m, d.n, d.k, col_tiles, tiles, o.alpha, o.beta, uint32_t(o.activation), o.bias.defined() ? 1u : 0u};
+  const DirectPush push{d.m, d.n, d.k, col_tiles, tiles, o.alpha, o.beta, o.bias.defined() ? 1u : 0u};
   const Tensor& bias = o.bias.defined() ? o.bias : a;
   const VkFormat f = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
   vk::OpStats stats = stats_of(d, o);

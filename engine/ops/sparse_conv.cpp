@@ -139,7 +139,13 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
   vk::PipelineRequest req{fw == 4   ? "sparse_conv/gather_rotate_vec4"
                           : fw == 2 ? "sparse_conv/gather_rotate_vec2"
                                     : "sparse_conv/gather_rotate_scalar",
-                          vk::SpecConstants().set(0, kRotateWG).set(1, tm).set(2, c8).set(3, kRotateKU)};
+                          vk::SpecConstants()
+                              .set(0, kRotateWG)
+                              .set(1, tm)
+                              .set(2, c8)
+                              .set(3, kRotateKU)
+                              .set(4, uint32_t(act))
+                              .set_bool(5, accumulate)};
   if (ctx.caps().subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;

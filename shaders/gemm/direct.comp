@@ -17,6 +17,11 @@ layout(constant_id = 1) const uint TM = 4;
 layout(constant_id = 2) const uint TN = 4;
 layout(constant_id = 3) const bool TRANS_A = false;
 layout(constant_id = 4) const bool TRANS_B = false;
+// The epilogue's activation and whether it reads C (beta != 0) are specialization constants: llvmpipe
+// runs every side of a branch on a push constant, so a runtime switch costs every activation's exp,
+// tanh and division, and a C load, per output.
+layout(constant_id = 5) const uint ACT = 0u;
+layout(constant_id = 6) const bool READ_C = false;
 // Image loads: llvmpipe inlines imageLoad, while texelFetch is a call (research/lavapipe-perf.md).
 layout(binding = 0, r32f) uniform readonly imageBuffer a;
 layout(binding = 1, r32f) uniform readonly imageBuffer b;
@@ -28,7 +33,6 @@ layout(push_constant) uniform Push {
   uint tiles;      // col_tiles * ceil(m / TM)
   float alpha;
   float beta;
-  uint act;
   uint has_bias;
 } p;
 
@@ -61,8 +65,8 @@ void main() {
       if (row0 + i >= p.m) break;
       const uint idx = (row0 + i) * p.n + col0 + j;
       float v = p.alpha * acc[i][j] + bj;
-      if (p.beta != 0.0) v += p.beta * c_out[idx];
-      c_out[idx] = apply_activation(v, p.act);
+      if (READ_C) v += p.beta * c_out[idx];
+      c_out[idx] = apply_activation(v, ACT);
     }
   }
 }

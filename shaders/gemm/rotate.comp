@@ -28,6 +28,11 @@ layout(constant_id = 5) const bool B_ROWS = false;
 // the 2x16 tile (32 accumulators, about all of the 32 vector registers), accumulator-major for 4x16
 // and 4x32 (64 and 128 accumulators, most of them spilled to the stack).
 layout(constant_id = 6) const bool ACC_MAJOR = false;
+// The epilogue's activation and whether it reads C (beta != 0) are specialization constants: llvmpipe
+// runs every side of a branch on a push constant, so a runtime switch costs every activation's exp,
+// tanh and division, and a C load, per output (1.8x on a 4800x80x40 GEMM).
+layout(constant_id = 7) const uint ACT = 0u;
+layout(constant_id = 8) const bool READ_C = false;
 // Read as image buffers: llvmpipe inlines imageLoad, while texelFetch is a call that makes LLVM spill
 // the accumulators around it (research/lavapipe-perf.md: 90.5 vs 87.5 GFLOP/s).
 layout(binding = 0, rgba32f) uniform readonly imageBuffer a_packed;
@@ -43,7 +48,6 @@ layout(push_constant) uniform Push {
   uint col0;   // first column of C of this chunk (packed B starts there)
   float alpha;
   float beta;
-  uint act;
   uint has_bias;
   uint a_ld4;  // A_ROWS: texels per row of A
   uint b_ld4;  // B_ROWS: texels per row of B^T
@@ -115,8 +119,8 @@ void main() {
         if (row < p.rows && col < p.cols) {
           const uint idx = (p.row0 + row) * p.n + p.col0 + col;
           float v = p.alpha * acc[i][c][r] + bv;
-          if (p.beta != 0.0) v += p.beta * c_out[idx];
-          c_out[idx] = apply_activation(v, p.act);
+          if (READ_C) v += p.beta * c_out[idx];
+          c_out[idx] = apply_activation(v, ACT);
         }
       }
     }

@@ -13,6 +13,11 @@ layout(local_size_x_id = 0) in;             // a multiple of 8
 layout(constant_id = 1) const uint TM = 1;  // 8-row groups per subgroup
 layout(constant_id = 2) const uint C8 = 4;  // 8-column groups per workgroup column
 layout(constant_id = 3) const uint KU = 8;  // channel unroll, a multiple of 4
+// The activation and accumulation into y are specialization constants, not the push constants act and
+// accumulate (left in the block for its layout, shared with gather_simple): llvmpipe runs every side of a
+// branch on a push constant, i.e. every activation and a y load per output.
+layout(constant_id = 4) const uint ACT = 0u;
+layout(constant_id = 5) const bool ACCUMULATE = false;
 layout(binding = 0) uniform isamplerBuffer nbr;  // (K, n_out) input rows or -1
 layout(binding = 2, rgba32f) uniform readonly imageBuffer w_packed;
 layout(binding = 3) uniform samplerBuffer bias;  // r32f, Cout values (any buffer when has_bias = 0)
@@ -116,8 +121,8 @@ void main() {
         if (row < p.n_out && col < p.cout) {
           const uint idx = row * p.cout + col;
           float v = acc[i][c][r] + bv;
-          if (p.accumulate != 0u) v += y[idx];
-          y[idx] = apply_activation(v, p.act);
+          if (ACCUMULATE) v += y[idx];
+          y[idx] = apply_activation(v, ACT);
         }
       }
     }
