@@ -68,13 +68,14 @@ ConvPush push_for(const Geometry& g) {
   return c;
 }
 
-// A conv2d shader specialised for this geometry (shaders/conv2d/conv_push.glsl), plus `spec`.
+// A conv2d shader specialised for this geometry (shaders/conv2d/conv_push.glsl), plus `spec`, with
+// `local` invocations per workgroup.
 const vk::Pipeline& conv_pipeline(vk::Context& ctx, const char* shader, const Geometry& g,
-                                  const Conv2dParams& p, vk::SpecConstants spec) {
+                                  const Conv2dParams& p, vk::SpecConstants spec, uint32_t local = kLocal1D) {
   const int64_t values[] = {
       g.h, g.w, g.cin, g.ho, g.wo, g.cout, g.k, p.stride, p.padding, g.cin / p.groups, g.cout / p.groups};
   for (uint32_t i = 0; i < 11; ++i) spec.set(10 + i, uint32_t(values[i]));
-  return ctx.pipelines().get(shader, spec.set(0, kLocal1D));
+  return ctx.pipelines().get(shader, spec.set(0, local));
 }
 
 void require_texels(vk::Context& ctx, const Tensor& t, uint32_t width, const std::string& op) {
@@ -135,10 +136,14 @@ void implicit_gemm(vk::Recorder& rec, const Tensor& x, const Geometry& g, const 
     const uint32_t blocks = uint32_t(packed.numel() / (4 * 8 * int64_t(k4)));
     // k4 is a multiple of the GEMM tile's k-unroll / 4 (2 for ku8): as many texels as divide it.
     const uint32_t texels = k4 % kPackTexels == 0 ? kPackTexels : k4 % 2 == 0 ? 2 : 1;
+    // Workgroups along one 8-row block no wider than it needs, split evenly (K = 27 needs 16
+    // invocations; llvmpipe runs the idle subgroups of a wider workgroup anyway).
+    const uint32_t per_block = k4 * 8 / texels,
+                   local = div_up(div_up(per_block, div_up(per_block, kLocal1D)), 8u) * 8;
     r.dispatch(conv_pipeline(ctx, "conv2d/im2col_pack", g, p,
-                             vk::SpecConstants().set(1, width).set(2, k4).set(3, texels)),
+                             vk::SpecConstants().set(1, width).set(2, k4).set(3, texels), local),
                {x.arg(width == 4 ? kVec4 : kScalar), packed.arg(kVec4)}, c,
-               {div_up(k4 * 8 / texels, kLocal1D), blocks, 1},
+               {div_up(per_block, local), blocks, 1},
                {"conv2d_im2col_pack", std::to_string(rows) + "x" + std::to_string(kdim), 0.0,
                 4.0 * double(packed.numel()) * 2.0});
   };

@@ -160,11 +160,14 @@ void pack(vk::Recorder& rec, const char* operand, const Tensor& src, bool k_cont
   // Scalar and k-contiguous paths: x over the texel rows q of an 8-row block, y over blocks. Transposing
   // vec4 path: x over texel columns (4 rows each), y over groups of `squares` 4x4 squares along k.
   using Grid = std::array<uint32_t, 3>;
-  const Grid grid = !vec4          ? Grid{div_up(k4 * 8, kPackWG), blocks, 1}
-                    : k_contiguous ? Grid{div_up(k4, kPackWG), blocks, 1}
-                                   : Grid{div_up(blocks * 2, kPackWG), div_up(k4, squares), 1};
+  // Workgroups no wider along x than that needs, split evenly (llvmpipe runs their idle subgroups
+  // anyway: a 40-row transposing pack is 10 texel columns).
+  const uint32_t x_items = !vec4 ? k4 * 8 : k_contiguous ? k4 : blocks * 2;
+  const uint32_t local = round_up(div_up(x_items, div_up(x_items, kPackWG)), 8);  // <= kPackWG, even split
+  const Grid grid = !vec4 || k_contiguous ? Grid{div_up(x_items, local), blocks, 1}
+                                          : Grid{div_up(x_items, local), div_up(k4, squares), 1};
   const vk::Pipeline& pl = ctx.pipelines().get("gemm/pack", vk::SpecConstants()
-                                                                .set(0, kPackWG)
+                                                                .set(0, local)
                                                                 .set_bool(1, k_contiguous)
                                                                 .set_bool(2, vec4)
                                                                 .set(3, squares)
