@@ -166,7 +166,7 @@ TEST_F(Gemm, EveryRotationTile) {
   tiles.push_back({3, 3, 12});
   uint32_t seed = 300;
   for (const ops::GemmTile& tile : tiles) {
-    SCOPED_TRACE(ops::gemm_describe(ctx, 77, 45, 37, tile));
+    SCOPED_TRACE(ops::gemm_describe(ctx, 77, 45, 37, ops::GemmPath::packed, tile));
     for (const auto& s : {std::array<int64_t, 3>{77, 45, 37}, {9, 70, 100}, {140, 33, 16}}) {
       Case c{s[0], s[1], s[2]};
       c.tile = tile;

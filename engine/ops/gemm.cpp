@@ -394,14 +394,17 @@ const std::vector<GemmTileSpeed>& gemm_rotate_tiles() {
   return tiles;
 }
 
-std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k, const GemmTile& tile) {
-  if (!use_rotate(ctx)) return "tiled 64x64x16 " + std::string(tiled_tm(ctx) == 4 ? "4x4" : "8x4");
+std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k, GemmPath path,
+                          const GemmTile& tile) {
   const double flops = 2.0 * double(m) * double(n) * double(k);
-  if (flops <= kDirectVec4GemmMaxFlops) {
+  auto direct = [&](const std::string& note) {
     const DirectTile t = direct_tile(uint32_t(m), uint32_t(n));
-    return "direct " + std::to_string(t.tm) + "x" + std::to_string(t.tn) + " per invocation" +
-           (flops <= kDirectGemmMaxFlops ? "" : " (where both operands take vec4 loads, else rotate)");
-  }
+    return "direct " + std::to_string(t.tm) + "x" + std::to_string(t.tn) + " per invocation" + note;
+  };
+  if (path == GemmPath::direct) return direct("");
+  if (!use_rotate(ctx)) return "tiled 64x64x16 " + std::string(tiled_tm(ctx) == 4 ? "4x4" : "8x4");
+  if (path == GemmPath::automatic && flops <= kDirectVec4GemmMaxFlops)
+    return direct(flops <= kDirectGemmMaxFlops ? "" : " (where both operands take vec4 loads, else rotate)");
   const RotateTile t = choose_tile({uint32_t(m), uint32_t(n), uint32_t(k)}, tile);
   return "rotate " + std::to_string(8 * t.tm) + "x" + std::to_string(8 * t.c8) + " rows x cols/subgroup, ku" +
          std::to_string(t.ku) + (acc_major(t) ? " accumulator-major" : "");

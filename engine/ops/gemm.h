@@ -71,9 +71,10 @@ inline constexpr int64_t kUnpackedMaxReuse = 512;
 
 // Which kernel gemm() uses on this context ("rotate" or "tiled"), for benchmarks and reports.
 std::string gemm_kernel_name(vk::Context& ctx);
-// The kernel and its tile for one problem size, e.g. "rotate 32x32 rows x cols/subgroup, ku8" or
-// "tiled 64x64x16 4x4"; `tile` as in GemmOptions.
-std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k, const GemmTile& tile = {});
+// The kernel and its tile that gemm() runs for one problem size, e.g. "rotate 32x32 rows x cols/subgroup,
+// ku8" or "tiled 64x64x16 4x4"; `path` and `tile` as in GemmOptions.
+std::string gemm_describe(vk::Context& ctx, int64_t m, int64_t n, int64_t k,
+                          GemmPath path = GemmPath::automatic, const GemmTile& tile = {});
 
 void gemm(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& c,
           const GemmOptions& options = {});

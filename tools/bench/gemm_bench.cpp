@@ -140,10 +140,9 @@ int run_gemm_bench(vk::Context& ctx, const GemmBenchOptions& o, std::ostream& ou
                gf_peer = flops / t_peer * 1e-9;
   out << "gemm " << m << "x" << n << "x" << k << " " << (o.trans_a ? "t" : "n") << (o.trans_b ? "t" : "n")
       << " (M x N x K, op(A) op(B)) on " << ctx.caps().name << ", kernel '"
-      << (o.path == ops::GemmPath::automatic ? ops::gemm_describe(ctx, m, n, k, o.tile)
-          : o.path == ops::GemmPath::direct  ? std::string("direct (forced)")
-                                             : "packed (forced): " + ops::gemm_describe(ctx, m, n, k, o.tile))
-      << "', " << ta.size() << " call(s), median of " << o.repeats << " repeats\n";
+      << (o.path == ops::GemmPath::automatic ? "" : "forced: ")
+      << ops::gemm_describe(ctx, m, n, k, o.path, o.tile) << "', " << ta.size() << " call(s), median of "
+      << o.repeats << " repeats\n";
   out << "  shader, pack + kernel (wall, submit to fence): " << fmt("%8.3f", t_wall * 1e3) << " ms  "
       << fmt("%7.1f", gf_wall) << " GFLOP/s\n";
   out << "  shader, kernel only (GPU timestamps):          " << fmt("%8.3f", t_kernel * 1e3) << " ms  "

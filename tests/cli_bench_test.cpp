@@ -1,0 +1,37 @@
+// `uniplane bench gemm --tile` through the real executable: a forced rotation tile is the one that runs
+// (its description is printed and the result matches Eigen, else the command fails; validation on, no
+// message), and malformed or out-of-range tiles exit non-zero with one line naming the option and the rule.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tests/support/run_cli.h"
+
+namespace uniplane {
+namespace {
+
+using test::run_cli;
+
+TEST(CliBench, GemmRunsTheForcedTile) {
+  const auto r = run_cli(UNIPLANE_CLI,
+                         "--validation --no-cache bench gemm --m 45 --n 37 --k 29 --path packed "
+                         "--tile 16x8x12 --repeats 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;  // no validation message
+  EXPECT_NE(r.output.find("rotate 16x8 rows x cols/subgroup, ku12"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ratio shader / Eigen"), std::string::npos) << r.output;
+}
+
+TEST(CliBench, GemmRefusesBadTiles) {
+  for (const std::string tile : {"abc", "12x16x8", "16x16x6", "16x0x8", "16x16x8x", "72x8x8"}) {
+    SCOPED_TRACE(tile);
+    const auto r = run_cli(UNIPLANE_CLI, "bench gemm --m 16 --n 16 --k 16 --repeats 1 --tile " + tile);
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("uniplane: error: bench gemm: --tile '" + tile + "'"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("ratio shader"), std::string::npos) << "ran anyway: " << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace uniplane
