@@ -17,6 +17,7 @@ constexpr uint32_t kRotateWG = 32;  // 4 subgroups
 constexpr uint32_t kRotateTM =
     2;  // 8-row groups per subgroup: 16 output rows (measured 1.2-2x over 8 rows x 32)
 constexpr uint32_t kRotateC8 = 2;    // 8-column groups per workgroup column: 16 output channels
+constexpr uint32_t kWideC8 = 4;      // ... 32 where Cout is a multiple of 32
 constexpr uint32_t kRotateKU = 8;    // channel unroll
 constexpr uint32_t kGradRows = 512;  // rows per weight-gradient chunk: fixed, so the summation order is
 constexpr uint32_t kGradWG = 32;     // weight-gradient tiles per workgroup
@@ -108,9 +109,12 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
   }
   // 16 x 16 tiles; a Cout of 17-24 (three 8-column groups) takes 8 x 24 tiles instead: one column block
   // without 8 padded columns, and the rows gathered once instead of twice, at the same 24 accumulators.
-  const bool three = div_up(cout, kLanes) == 3;
+  // A Cout that is a multiple of 32 takes 16 x 32 tiles, accumulator-major (64 accumulators: the rows
+  // gathered half as often; 7-8% faster at 32 -> 32, 53k voxels).
+  const uint32_t groups = div_up(cout, kLanes);
+  const bool three = groups == 3, wide = groups % kWideC8 == 0;
   const uint32_t tm = three ? 1 : kRotateTM;
-  const uint32_t c8 = three ? 3 : std::min<uint32_t>(kRotateC8, div_up(cout, kLanes));
+  const uint32_t c8 = three ? 3 : wide ? kWideC8 : std::min<uint32_t>(kRotateC8, groups);
   const uint32_t col_blocks = div_up(cout, kLanes * c8);
   const uint32_t cp = round_up(std::max<uint32_t>(cin, 1), kRotateKU), cp4 = cp / 4, kc4 = kvol * cp4;
   const uint64_t packed_floats = uint64_t(col_blocks) * c8 * kc4 * 32;
@@ -145,7 +149,8 @@ void gather_conv(vk::Recorder& rec, const Tensor& x, const Tensor& weight, bool 
                               .set(2, c8)
                               .set(3, kRotateKU)
                               .set(4, uint32_t(act))
-                              .set_bool(5, accumulate)};
+                              .set_bool(5, accumulate)
+                              .set_bool(6, tm * c8 * kLanes > 32)};
   if (ctx.caps().subgroup_size_control) {
     req.required_subgroup_size = kLanes;
     req.full_subgroups = true;
@@ -175,7 +180,8 @@ void require_map(const Tensor& map, int64_t kvol, int64_t rows, const char* what
 std::string sparse_conv_kernel_name(vk::Context& ctx) {
   if (!use_rotate(ctx)) return "simple (1 row x 4 channels per invocation)";
   return "rotate " + std::to_string(8 * kRotateTM) + " rows x " + std::to_string(8 * kRotateC8) +
-         " channels per subgroup (8 x 24 for 17-24), ku" + std::to_string(kRotateKU);
+         " channels per subgroup (16 x 32 where Cout is a multiple of 32, 8 x 24 for 17-24), ku" +
+         std::to_string(kRotateKU);
 }
 
 void sparse_conv_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, const Tensor& bias,

@@ -18,6 +18,9 @@ layout(constant_id = 3) const uint KU = 8;  // channel unroll, a multiple of 4
 // branch on a push constant, i.e. every activation and a y load per output.
 layout(constant_id = 4) const uint ACT = 0u;
 layout(constant_id = 5) const bool ACCUMULATE = false;
+// The multiply-add order within one channel step: k-major, or accumulator-major for tiles of more than
+// 32 accumulators, whose accumulators live on the stack (see gemm/rotate).
+layout(constant_id = 6) const bool ACC_MAJOR = false;
 layout(binding = 0) uniform isamplerBuffer nbr;  // (K, n_out) input rows or -1
 layout(binding = 2, rgba32f) uniform readonly imageBuffer w_packed;
 layout(binding = 3) uniform samplerBuffer bias;  // r32f, Cout values (any buffer when has_bias = 0)
@@ -97,12 +100,21 @@ void main() {
       [[unroll]] for (uint c = 0; c < C8; ++c)
         [[unroll]] for (uint q = 0; q < Q; ++q)
           b[c][q] = imageLoad(w_packed, int(b_base + (c * kc4 + k * p.cp4 + c4 + q) * 8u));
-      [[unroll]] for (uint kk = 0; kk < KU; ++kk)
+      if (ACC_MAJOR) {  // as in gemm/rotate
         [[unroll]] for (uint c = 0; c < C8; ++c)
-          [[unroll]] for (uint r = 0; r < 8; ++r) {
-            const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
-            [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
-          }
+          [[unroll]] for (uint r = 0; r < 8; ++r)
+            [[unroll]] for (uint kk = 0; kk < KU; ++kk) {
+              const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
+              [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
+            }
+      } else {
+        [[unroll]] for (uint kk = 0; kk < KU; ++kk)
+          [[unroll]] for (uint c = 0; c < C8; ++c)
+            [[unroll]] for (uint r = 0; r < 8; ++r) {
+              const float bb = subgroupShuffle(b[c][kk / 4][kk % 4], (l + r) & 7u);
+              [[unroll]] for (uint i = 0; i < TM; ++i) acc[i][c][r] += a[i][kk / 4][kk % 4] * bb;
+            }
+      }
     }
   }
 
