@@ -41,12 +41,9 @@ void add_bench_gemm(CLI::App& bench, GlobalOptions& g) {
                   "(default: chosen per shape)");
   cmd->callback([o, tile, &g] {
     if (!tile->empty()) o->tile = bench::parse_gemm_tile(*tile);
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // the kernel-only figure comes from per-dispatch timestamps
-    vk::Context ctx(co);
-    const int rc = bench::run_gemm_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
-    if (rc != 0) throw Error("bench gemm: the shader result disagrees with Eigen");
+    run_checked_bench(
+        g, [&](vk::Context& ctx) { return bench::run_gemm_bench(ctx, *o, std::cout); },
+        "bench gemm: the shader result disagrees with Eigen");
   });
 }
 

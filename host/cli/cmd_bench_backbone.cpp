@@ -16,11 +16,7 @@ void add_bench_backbone(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->add_flag("--no-split", o->no_split, "Skip the per-layer-type timing");
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // device time from per-dispatch timestamps
-    vk::Context ctx(co);
-    bench::run_backbone_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
+    run_profiled_bench(g, [&](vk::Context& ctx) { bench::run_backbone_bench(ctx, *o, std::cout); });
   });
 }
 

@@ -19,11 +19,7 @@ void add_bench_backproject(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--voxels2", o->voxels_level2, "Voxels of level 2 (4 cm)")->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // device times come from per-dispatch timestamps
-    vk::Context ctx(co);
-    bench::run_backproject_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
+    run_profiled_bench(g, [&](vk::Context& ctx) { bench::run_backproject_bench(ctx, *o, std::cout); });
   });
 }
 

@@ -22,12 +22,9 @@ void add_bench_bilinear(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->add_option("--peer-threads", o->peer_threads, "OpenMP threads of the CPU peer")->capture_default_str();
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // the kernel-only figures come from per-dispatch timestamps
-    vk::Context ctx(co);
-    const int rc = bench::run_bilinear_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
-    if (rc != 0) throw Error("bench bilinear: a shader result disagrees with the CPU peer");
+    run_checked_bench(
+        g, [&](vk::Context& ctx) { return bench::run_bilinear_bench(ctx, *o, std::cout); },
+        "bench bilinear: a shader result disagrees with the CPU peer");
   });
 }
 

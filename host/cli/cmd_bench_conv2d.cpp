@@ -14,11 +14,7 @@ void add_bench_conv2d(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->add_flag("--auto-only", o->auto_only, "Time only the automatically chosen scheme");
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // device time from per-dispatch timestamps
-    vk::Context ctx(co);
-    bench::run_conv2d_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
+    run_profiled_bench(g, [&](vk::Context& ctx) { bench::run_conv2d_bench(ctx, *o, std::cout); });
   });
 }
 

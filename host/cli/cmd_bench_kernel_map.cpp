@@ -16,12 +16,9 @@ void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--room", o->room, "Room size in voxels (x y z)")->expected(3)->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // device times come from per-dispatch timestamps
-    vk::Context ctx(co);
-    const int rc = bench::run_kernel_map_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
-    if (rc != 0) throw Error("bench kernel-map: the maps failed the host check");
+    run_checked_bench(
+        g, [&](vk::Context& ctx) { return bench::run_kernel_map_bench(ctx, *o, std::cout); },
+        "bench kernel-map: the maps failed the host check");
   });
 }
 

@@ -21,12 +21,9 @@ void add_bench_sparse(CLI::App& bench, GlobalOptions& g) {
   cmd->add_option("--peer-threads", o->peer_threads, "OpenMP threads of the Eigen peer")
       ->capture_default_str();
   cmd->callback([o, &g] {
-    vk::ContextOptions co = context_options(g);
-    co.profile = true;  // the kernel-only figures come from per-dispatch timestamps
-    vk::Context ctx(co);
-    const int rc = bench::run_sparse_bench(ctx, *o, std::cout);
-    finish_profile(ctx, g);
-    if (rc != 0) throw Error("bench sparse: a shader result disagrees with Eigen");
+    run_checked_bench(
+        g, [&](vk::Context& ctx) { return bench::run_sparse_bench(ctx, *o, std::cout); },
+        "bench sparse: a shader result disagrees with Eigen");
   });
 }
 

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <string>
 
 #include "engine/vk/context.h"
@@ -22,6 +23,13 @@ void add_global_options(CLI::App& app, GlobalOptions& g);
 vk::ContextOptions context_options(const GlobalOptions& g);
 // Writes --profile output (Chrome trace) and prints the per-shader table, if profiling was requested.
 void finish_profile(vk::Context& ctx, const GlobalOptions& g);
+// Runs a benchmark on a context with profiling on (its device times come from per-dispatch timestamps),
+// then finish_profile.
+void run_profiled_bench(const GlobalOptions& g, const std::function<void(vk::Context&)>& bench);
+// The same for a benchmark that checks its results: a non-zero return of `bench` (a result that disagrees
+// with its peer) throws Error with `mismatch`, after the profile is written.
+void run_checked_bench(const GlobalOptions& g, const std::function<int(vk::Context&)>& bench,
+                       const std::string& mismatch);
 
 void add_devices_command(CLI::App& app, GlobalOptions& g);
 void add_bench_command(CLI::App& app, GlobalOptions& g);

@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "engine/vk/error.h"
 #include "engine/vk/profiler.h"
 #include "host/cli/commands.h"
 
@@ -47,6 +48,21 @@ void finish_profile(vk::Context& ctx, const GlobalOptions& g) {
   std::cout << "\nGPU time per op (" << ctx.caps().name << "):\n" << ctx.profiler()->format_table();
   std::cout << "profile: " << ctx.profiler()->events().size() << " dispatches written to " << g.profile
             << "\n";
+}
+
+void run_profiled_bench(const GlobalOptions& g, const std::function<void(vk::Context&)>& bench) {
+  vk::ContextOptions co = context_options(g);
+  co.profile = true;
+  vk::Context ctx(co);
+  bench(ctx);
+  finish_profile(ctx, g);
+}
+
+void run_checked_bench(const GlobalOptions& g, const std::function<int(vk::Context&)>& bench,
+                       const std::string& mismatch) {
+  int rc = 0;
+  run_profiled_bench(g, [&](vk::Context& ctx) { rc = bench(ctx); });
+  if (rc != 0) throw Error(mismatch);
 }
 
 }  // namespace uniplane::cli
