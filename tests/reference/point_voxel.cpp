@@ -60,31 +60,37 @@ RefPointVoxelMap point_voxel_map(const ops::FragmentGrid& grid, const std::vecto
   return m;
 }
 
-std::vector<double> devoxelize(const RefPointVoxelMap& m, const std::vector<double>& voxel,
-                               int64_t channels) {
-  std::vector<double> out(size_t(m.n_points * channels), 0.0);
+namespace {
+
+// Calls f(point, voxel row, weight) for every corner of every point that has a voxel.
+template <class F>
+void for_each_corner(const RefPointVoxelMap& m, F f) {
   for (int64_t i = 0; i < m.n_points; ++i)
     for (int64_t k = 0; k < 8; ++k) {
       const int32_t j = m.corner_rows[size_t(k * m.n_points + i)];
-      if (j < 0) continue;
-      const double w = m.corner_weights[size_t(k * m.n_points + i)];
-      for (int64_t c = 0; c < channels; ++c)
-        out[size_t(i * channels + c)] += w * voxel[size_t(j * channels + c)];
+      if (j >= 0) f(i, int64_t(j), m.corner_weights[size_t(k * m.n_points + i)]);
     }
+}
+
+}  // namespace
+
+std::vector<double> devoxelize(const RefPointVoxelMap& m, const std::vector<double>& voxel,
+                               int64_t channels) {
+  std::vector<double> out(size_t(m.n_points * channels), 0.0);
+  for_each_corner(m, [&](int64_t i, int64_t j, double w) {
+    for (int64_t c = 0; c < channels; ++c)
+      out[size_t(i * channels + c)] += w * voxel[size_t(j * channels + c)];
+  });
   return out;
 }
 
 std::vector<double> devoxelize_backward(const RefPointVoxelMap& m, const std::vector<double>& grad_points,
                                         int64_t channels) {
   std::vector<double> out(size_t(m.n_voxels * channels), 0.0);
-  for (int64_t i = 0; i < m.n_points; ++i)
-    for (int64_t k = 0; k < 8; ++k) {
-      const int32_t j = m.corner_rows[size_t(k * m.n_points + i)];
-      if (j < 0) continue;
-      const double w = m.corner_weights[size_t(k * m.n_points + i)];
-      for (int64_t c = 0; c < channels; ++c)
-        out[size_t(j * channels + c)] += w * grad_points[size_t(i * channels + c)];
-    }
+  for_each_corner(m, [&](int64_t i, int64_t j, double w) {
+    for (int64_t c = 0; c < channels; ++c)
+      out[size_t(j * channels + c)] += w * grad_points[size_t(i * channels + c)];
+  });
   return out;
 }
 
