@@ -27,6 +27,7 @@
 #include "tests/reference/batch_norm.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/conv2d.h"
+#include "tests/support/batch_norm_checks.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
@@ -135,29 +136,9 @@ TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
         for (size_t i = 0; i < n; ++i) l += dyd[i] * f.y[i];
         return l;
       };
-      const double h = 1e-5;
-      for (size_t i = 0; i < n; i += std::max<size_t>(1, n / 9)) {
-        auto p = xd, m = xd;
-        p[i] += h;
-        m[i] -= h;
-        const double fd = (loss(p, gd, bd) - loss(m, gd, bd)) / (2 * h);
-        EXPECT_NEAR(fd, want.dx[i], 1e-6 * (1 + test::max_abs(want.dx))) << "dx " << i;
-        if (!accumulate) {  // the shader's dx straight against the difference
-          EXPECT_NEAR(got_dx[i], fd, 1e-5 * test::max_abs(want.dx) + 1e-4 * std::abs(fd)) << "dx " << i;
-        }
-      }
-      for (size_t j = 0; j < c; ++j) {
-        auto p = gd, m = gd;
-        p[j] += h;
-        m[j] -= h;
-        EXPECT_NEAR((loss(xd, p, bd) - loss(xd, m, bd)) / (2 * h), want.dgamma[j],
-                    1e-6 * (1 + test::max_abs(want.dgamma)));
-        auto pb = bd, mb = bd;
-        pb[j] += h;
-        mb[j] -= h;
-        EXPECT_NEAR((loss(xd, gd, pb) - loss(xd, gd, mb)) / (2 * h), want.dbeta[j],
-                    1e-6 * (1 + test::max_abs(want.dbeta)));
-      }
+      // The shader's dx straight against the differences where it is not accumulated onto a base.
+      test::expect_batch_norm_central_differences(loss, xd, gd, bd, want, accumulate ? nullptr : &got_dx,
+                                                  n / 9);
 
       if (accumulate) {
         for (size_t i = 0; i < n; ++i) want.dx[i] += base[i];
