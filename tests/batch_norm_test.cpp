@@ -226,19 +226,7 @@ TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
   };
   const std::vector<std::vector<double>> base{test::widen(xv), test::widen(gv), test::widen(bv)};
   const Tensor* leaves[3] = {&x, &gamma.value, &beta.value};
-  for (size_t which = 0; which < 3; ++which) {
-    SCOPED_TRACE(leaves[which]->name());
-    const Tensor* g = tape.find_grad(*leaves[which]);
-    ASSERT_NE(g, nullptr);
-    std::vector<double> fd(base[which].size());
-    for (size_t i = 0; i < fd.size(); ++i) {
-      auto p = base, mm = base;
-      p[which][i] += 1e-5;
-      mm[which][i] -= 1e-5;
-      fd[i] = (ref_loss(p[0], p[1], p[2]) - ref_loss(mm[0], mm[1], mm[2])) / 2e-5;
-    }
-    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * test::max_abs(fd), 1e-4));
-  }
+  test::expect_tape_central_differences(tape, leaves, base, ref_loss);
 }
 
 // ops::batch_norm_fold against the fold in double, with and without a conv bias, dense and depthwise

@@ -95,6 +95,14 @@ void check_case(vk::Context& ctx, const Case& c, uint32_t seed) {
 
 enum class Kernels { cpu, gpu };
 
+// A context of its own with profiling on, for tests that read which dispatches ran.
+std::unique_ptr<vk::Context> profiled_context(vk::KernelTarget kernels) {
+  vk::ContextOptions o;
+  o.kernels = kernels;
+  o.profile = true;
+  return test::TestDevice::get().make_context(o);
+}
+
 class Gemm : public test::VkTest {
  protected:
   static void SetUpTestSuite() {
@@ -282,10 +290,7 @@ TEST_F(Gemm, ChunkedPackingAndSplitGrids) {
 // chunk's end repeat its last row), alpha, beta and a bias; the profile shows which operands were packed (a
 // k-strided one still is, by the transposing path where its leading dimension is a multiple of 4: 44 and 36).
 TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
-  vk::ContextOptions o;
-  o.kernels = vk::KernelTarget::cpu;
-  o.profile = true;
-  auto ctx = test::TestDevice::get().make_context(o);
+  auto ctx = profiled_context(vk::KernelTarget::cpu);
   if (ops::gemm_kernel_name(*ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
   struct Shape3 {
     int64_t m, n, k;
@@ -326,10 +331,7 @@ TEST_F(Gemm, KContiguousOperandsAreReadUnpacked) {
 // masks: A rows (k contiguous, N > kUnpackedMaxReuse), A^T and B (transposing), whole chunks of rows and
 // columns; the profile shows that every pack took that path, and that a padded shape does not.
 TEST_F(Gemm, UnpaddedPacks) {
-  vk::ContextOptions o;
-  o.kernels = vk::KernelTarget::cpu;
-  o.profile = true;
-  auto ctx = test::TestDevice::get().make_context(o);
+  auto ctx = profiled_context(vk::KernelTarget::cpu);
   if (ops::gemm_kernel_name(*ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
   struct Shape3 {
     int64_t m, n, k;
@@ -361,10 +363,7 @@ TEST_F(Gemm, UnpaddedPacks) {
 
 TEST_F(Gemm, DeclaresFlopsAndBytes) {
   for (int variant = 0; variant < 3; ++variant) {
-    vk::ContextOptions o;
-    o.kernels = variant == 2 ? vk::KernelTarget::gpu : vk::KernelTarget::cpu;
-    o.profile = true;
-    auto ctx = test::TestDevice::get().make_context(o);
+    auto ctx = profiled_context(variant == 2 ? vk::KernelTarget::gpu : vk::KernelTarget::cpu);
     const int64_t m = 9, n = 10, k = 11;
     Tensor a = Tensor::from(*ctx, {m, k}, std::vector<float>(size_t(m * k), 1.0f), "a");
     Tensor b = Tensor::from(*ctx, {k, n}, std::vector<float>(size_t(k * n), 2.0f), "b");
@@ -406,10 +405,7 @@ TEST_F(Gemm, KPastTheLoopLimitIsRefused) {
 // columns of B at one k; k stepped by 4 or by 1), with partial tiles where the layout allows them,
 // alpha, beta and a bias; the profile shows the vec4 kernel ran.
 TEST_F(Gemm, DirectVec4Layouts) {
-  vk::ContextOptions o;
-  o.kernels = vk::KernelTarget::cpu;
-  o.profile = true;
-  auto ctx = test::TestDevice::get().make_context(o);
+  auto ctx = profiled_context(vk::KernelTarget::cpu);
   struct Layout {
     int64_t m, n, k;
     bool trans_a, trans_b;
@@ -434,10 +430,7 @@ TEST_F(Gemm, DirectVec4Layouts) {
 // or kDirectVec4GemmMaxFlops where both operands take vec4 loads), larger ones are packed; all agree
 // with the reference. A forced direct path past the loop limit is refused.
 TEST_F(Gemm, AutomaticPathChoosesByProblemSize) {
-  vk::ContextOptions o;
-  o.kernels = vk::KernelTarget::cpu;
-  o.profile = true;
-  auto ctx = test::TestDevice::get().make_context(o);
+  auto ctx = profiled_context(vk::KernelTarget::cpu);
   if (ops::gemm_kernel_name(*ctx) != "rotate") GTEST_SKIP() << "no rotation kernel on this device";
   struct Expect {
     int64_t m, n, k;

@@ -9,7 +9,9 @@
 #include <cstddef>
 #include <vector>
 
+#include "engine/nn/tape.h"
 #include "tests/reference/batch_norm.h"
+#include "tests/reference/compare.h"
 #include "tests/support/random_vectors.h"
 
 namespace uniplane::test {
@@ -45,6 +47,26 @@ void expect_batch_norm_central_differences(const Loss& loss, const std::vector<d
     EXPECT_NEAR((loss(xd, gd, pb) - loss(xd, gd, mb)) / (2 * h), want.dbeta[j],
                 1e-6 * (1 + max_abs(want.dbeta)))
         << "dbeta " << j;
+  }
+}
+
+// The tape's gradients of x, gamma and beta (`leaves`) against central differences of the double loss
+// ref_loss(x, gamma, beta) at `base` (the three inputs widened), every element.
+template <class Loss>
+void expect_tape_central_differences(const nn::Tape& tape, const Tensor* const (&leaves)[3],
+                                     const std::vector<std::vector<double>>& base, const Loss& ref_loss) {
+  for (size_t which = 0; which < 3; ++which) {
+    SCOPED_TRACE(leaves[which]->name());
+    const Tensor* g = tape.find_grad(*leaves[which]);
+    ASSERT_NE(g, nullptr);
+    std::vector<double> fd(base[which].size());
+    for (size_t i = 0; i < fd.size(); ++i) {
+      auto p = base, mm = base;
+      p[which][i] += 1e-5;
+      mm[which][i] -= 1e-5;
+      fd[i] = (ref_loss(p[0], p[1], p[2]) - ref_loss(mm[0], mm[1], mm[2])) / 2e-5;
+    }
+    EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
   }
 }
 
