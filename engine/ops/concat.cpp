@@ -1,5 +1,6 @@
 #include "engine/ops/concat.h"
 
+#include <algorithm>
 #include <string>
 
 #include "engine/ops/op_util.h"
@@ -37,7 +38,70 @@ void copy_columns(vk::Recorder& rec, const Tensor& src, uint32_t src_col0, const
                 accumulate ? double(rows) * width : 0.0, 4.0 * double(rows) * width * (accumulate ? 3 : 2)});
 }
 
+// dst[dst0 + i] (+)= src[src0 + i] for i < n: copy_columns over both tensors viewed as one row.
+void copy_flat(vk::Recorder& rec, const Tensor& src, int64_t src0, const Tensor& dst, int64_t dst0, int64_t n,
+               bool accumulate, const std::string& op) {
+  if (n == 0) return;
+  require(uint64_t(std::max(src.numel(), dst.numel())) < (uint64_t(1) << 31), op,
+          "2^31 or more elements are not supported");
+  vk::Context& ctx = dst.context();
+  const CopyPush push{1,
+                      uint32_t(n),
+                      uint32_t(src.numel()),
+                      uint32_t(src0),
+                      uint32_t(dst.numel()),
+                      uint32_t(dst0),
+                      accumulate ? 1u : 0u};
+  rec.dispatch(ctx.pipelines().get("concat/copy_columns", vk::SpecConstants().set(0, kLocal1D)),
+               {src.arg(), dst.arg()}, push, grid_1d(uint64_t(n)),
+               {op, std::to_string(n), accumulate ? double(n) : 0.0, 4.0 * double(n) * (accumulate ? 3 : 2)});
+}
+
+Shape trailing(const Tensor& t) {
+  return Shape(t.shape().begin() + 1, t.shape().end());
+}
+
+void require_rows(const Tensor& t, const char* what, const std::string& op) {
+  require(t.defined(), op, std::string(what) + " is undefined");
+  require_dtype(t, DType::f32, op);
+  require(t.rank() >= 1, op, std::string(what) + " '" + t.name() + "' is a scalar, expected rows");
+}
+
 }  // namespace
+
+void concat_rows(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& y) {
+  const std::string op = "concat_rows";
+  require_rows(a, "a", op);
+  require_rows(b, "b", op);
+  require_rows(y, "y", op);
+  require(trailing(a) == trailing(b) && trailing(y) == trailing(a) && y.dim(0) == a.dim(0) + b.dim(0), op,
+          "y " + shape_string(y.shape()) + " must be (Ra + Rb, ...) for a " + shape_string(a.shape()) +
+              " and b " + shape_string(b.shape()) + " with equal trailing dimensions");
+  copy_flat(rec, a, 0, y, 0, a.numel(), false, op);
+  copy_flat(rec, b, 0, y, a.numel(), b.numel(), false, op);
+}
+
+void concat_rows_backward(vk::Recorder& rec, const Tensor& dy, const GradOut& da, const GradOut& db) {
+  const std::string op = "concat_rows_backward";
+  require_rows(dy, "dy", op);
+  require(da.tensor.defined() || db.tensor.defined(), op, "neither gradient is wanted");
+  if (da.tensor.defined()) require_rows(da.tensor, "da", op);
+  if (db.tensor.defined()) require_rows(db.tensor, "db", op);
+  const Tensor& known = da.tensor.defined() ? da.tensor : db.tensor;
+  require(trailing(known) == trailing(dy), op,
+          "dy " + shape_string(dy.shape()) + " and the gradient '" + known.name() + "' " +
+              shape_string(known.shape()) + " must have equal trailing dimensions");
+  const int64_t row = shape_numel(trailing(dy));
+  // Without da, its rows are dy's minus db's.
+  const int64_t ra = da.tensor.defined() ? da.tensor.dim(0) : dy.dim(0) - db.tensor.dim(0);
+  require(ra >= 0 && ra <= dy.dim(0) && (!db.tensor.defined() || ra + db.tensor.dim(0) == dy.dim(0)), op,
+          "dy " + shape_string(dy.shape()) + " must be (Ra + Rb, ...) for da " +
+              (da.tensor.defined() ? shape_string(da.tensor.shape()) : std::string("(not wanted)")) +
+              " and db " +
+              (db.tensor.defined() ? shape_string(db.tensor.shape()) : std::string("(not wanted)")));
+  if (da.tensor.defined()) copy_flat(rec, dy, 0, da.tensor, 0, da.tensor.numel(), da.accumulate, op);
+  if (db.tensor.defined()) copy_flat(rec, dy, ra * row, db.tensor, 0, db.tensor.numel(), db.accumulate, op);
+}
 
 void concat_columns(vk::Recorder& rec, const Tensor& a, const Tensor& b, const Tensor& y) {
   const std::string op = "concat_columns";

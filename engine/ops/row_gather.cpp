@@ -1,0 +1,42 @@
+#include "engine/ops/row_gather.h"
+
+#include <string>
+
+#include "engine/ops/basic.h"
+#include "engine/ops/op_util.h"
+#include "engine/vk/context.h"
+#include "engine/vk/pipeline_cache.h"
+
+namespace uniplane::ops {
+
+void gather_rows_backward(vk::Recorder& rec, const Tensor& dout, const Tensor& rows, const GradOut& dsrc) {
+  const std::string op = "gather_rows_backward";
+  require(dout.defined() && rows.defined() && dsrc.tensor.defined(), op,
+          "dout, rows and dsrc must be defined");
+  require_dtype(dout, DType::f32, op);
+  require_dtype(rows, DType::i32, op);
+  require_dtype(dsrc.tensor, DType::f32, op);
+  const Tensor& dst = dsrc.tensor;
+  require(dout.rank() == 2 && rows.rank() == 1 && dst.rank() == 2 && dout.dim(0) == rows.dim(0) &&
+              dout.dim(1) == dst.dim(1),
+          op,
+          "dout " + shape_string(dout.shape()) + ", rows " + shape_string(rows.shape()) + " and dsrc " +
+              shape_string(dst.shape()) + " must be (M, C), (M) and (N, C)");
+  require(rows.dim(0) <= dst.dim(0), op,
+          std::to_string(rows.dim(0)) + " rows cannot be distinct rows of a source of " +
+              std::to_string(dst.dim(0)));
+  require(uint64_t(dst.numel()) < (uint64_t(1) << 31), op, "2^31 or more elements are not supported");
+  if (!dsrc.accumulate) fill(rec, dst, 0.0f);
+  const int64_t m = rows.dim(0), c = dout.dim(1);
+  if (m * c == 0) return;
+  const struct {
+    uint32_t count, channels, dst_rows;
+  } push{uint32_t(m * c), uint32_t(c), uint32_t(dst.dim(0))};
+  vk::Context& ctx = dout.context();
+  rec.dispatch(ctx.pipelines().get("sparse/scatter_add_rows", vk::SpecConstants().set(0, kLocal1D)),
+               {dout.arg(), rows.arg(), dst.arg()}, push, grid_1d(uint64_t(m * c)),
+               {op, std::to_string(m) + "x" + std::to_string(c), double(m * c),
+                12.0 * double(m * c) + 4.0 * double(m)});
+}
+
+}  // namespace uniplane::ops
