@@ -13,6 +13,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/rng.h"
+#include "engine/ops/row_gather.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/losses.h"
 #include "tests/reference/rows.h"
@@ -57,6 +58,28 @@ void expect_grad(const nn::Tape& tape, const Tensor& leaf, const std::vector<dou
   const Tensor* g = tape.find_grad(leaf);
   ASSERT_NE(g, nullptr);
   EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
+}
+
+// gather_rows_backward at every texel width, overwriting (rows not named become 0) and accumulating.
+TEST_F(FunctionalRows, ScatterMatchesReferenceForEveryTexelWidth) {
+  nn::Rng rng(5);
+  for (const int64_t c : {37, 66, 96}) {
+    for (const bool accumulate : {false, true}) {
+      SCOPED_TRACE("C " + std::to_string(c) + (accumulate ? " accumulate" : ""));
+      const int32_t n = 301, r = 37;
+      const auto rows = distinct_rows(rng, n, r);
+      const auto dv = random_floats(rng, size_t(r * c)), base = random_floats(rng, size_t(n * c));
+      const Tensor dout = Tensor::from(ctx(), {r, c}, dv), ri = Tensor::from(ctx(), {r}, rows);
+      const Tensor dsrc = Tensor::from(ctx(), {n, c}, base);
+      vk::Recorder rec(ctx());
+      ops::gather_rows_backward(rec, dout, ri, {dsrc, accumulate});
+      rec.submit_and_wait();
+      std::vector<double> want = accumulate ? widen(base) : std::vector<double>(base.size(), 0.0);
+      for (int32_t i = 0; i < r; ++i)
+        for (int64_t j = 0; j < c; ++j) want[size_t(rows[size_t(i)] * c + j)] += dv[size_t(i * c + j)];
+      EXPECT_TRUE(ref::all_close(dsrc.download<float>(), want, 1e-6, 1e-6));
+    }
+  }
 }
 
 TEST_F(FunctionalRows, GatherMatchesReferenceForEveryTexelWidth) {

@@ -1,5 +1,6 @@
 #include "engine/ops/row_gather.h"
 
+#include <algorithm>
 #include <string>
 
 #include "engine/ops/basic.h"
@@ -29,14 +30,34 @@ void gather_rows_backward(vk::Recorder& rec, const Tensor& dout, const Tensor& r
   if (!dsrc.accumulate) fill(rec, dst, 0.0f);
   const int64_t m = rows.dim(0), c = dout.dim(1);
   if (m * c == 0) return;
+  vk::Context& ctx = dout.context();
+  const std::string shape = std::to_string(m) + "x" + std::to_string(c);
+  const double bytes = 12.0 * double(m * c) + 4.0 * double(m);
+  // Texels of 4 or 1 floats where every view is texel-aligned and within the texel limit; SSBO floats
+  // otherwise.
+  const uint64_t align = std::max<uint64_t>(ctx.caps().min_texel_buffer_offset_alignment, 1);
+  const uint64_t limit = ctx.caps().max_texel_buffer_elements;
+  const bool texel = dout.offset() % align == 0 && rows.offset() % align == 0 && dst.offset() % align == 0 &&
+                     uint64_t(dst.numel()) <= limit && uint64_t(m * c) <= limit;
+  if (texel) {
+    const bool vec4 = c % 4 == 0 && dout.offset() % 16 == 0 && dst.offset() % 16 == 0;
+    const int64_t w = vec4 ? 4 : 1;
+    const VkFormat f = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+    const struct {
+      uint32_t count, cols, dst_rows;
+    } tp{uint32_t(m * c / w), uint32_t(c / w), uint32_t(dst.dim(0))};
+    rec.dispatch(ctx.pipelines().get(vec4 ? "sparse/scatter_add_rows_vec4" : "sparse/scatter_add_rows_scalar",
+                                     vk::SpecConstants().set(0, kLocal1D)),
+                 {dout.arg(f), rows.arg(VK_FORMAT_R32_SINT), dst.arg(f)}, tp, grid_1d(uint64_t(m * c / w)),
+                 {op, shape, double(m * c), bytes});
+    return;
+  }
   const struct {
     uint32_t count, channels, dst_rows;
   } push{uint32_t(m * c), uint32_t(c), uint32_t(dst.dim(0))};
-  vk::Context& ctx = dout.context();
   rec.dispatch(ctx.pipelines().get("sparse/scatter_add_rows", vk::SpecConstants().set(0, kLocal1D)),
                {dout.arg(), rows.arg(), dst.arg()}, push, grid_1d(uint64_t(m * c)),
-               {op, std::to_string(m) + "x" + std::to_string(c), double(m * c),
-                12.0 * double(m * c) + 4.0 * double(m)});
+               {op, shape, double(m * c), bytes});
 }
 
 }  // namespace uniplane::ops
