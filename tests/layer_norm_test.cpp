@@ -261,6 +261,17 @@ TEST_F(LayerNormTest, ModuleHasTorchNamesAndInit) {
   const auto want =
       ref::layer_norm(widen(xv), 3, 66, std::vector<double>(66, 1.0), std::vector<double>(66, 0.0), 1e-5);
   EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 2e-5));
+  // Any leading dimensions: (2, 3, 66) normalises the same 6 rows as (6, 66).
+  nn::Rng rng3(30);
+  const auto x3v = random_floats(rng3, 6 * 66);
+  const Tensor x3 = Tensor::from(ctx(), {2, 3, 66}, x3v);
+  vk::Recorder rec3(ctx());
+  const Tensor y3 = ln.forward(rec3, x3);
+  rec3.submit_and_wait();
+  EXPECT_EQ(y3.shape(), x3.shape());
+  const auto want3 =
+      ref::layer_norm(widen(x3v), 6, 66, std::vector<double>(66, 1.0), std::vector<double>(66, 0.0), 1e-5);
+  EXPECT_TRUE(ref::all_close(y3.download<float>(), want3.y, 2e-5, 2e-5));
   EXPECT_THROW(nn::LayerNorm(0), Error);
   EXPECT_THROW(nn::LayerNorm(4, 0.0f), Error);
 }
