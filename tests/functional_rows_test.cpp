@@ -2,7 +2,8 @@
 // against the double references (gathers and concats exactly, products to 1e-5 relative), and their
 // backwards through a tape with an MSE loss against central differences (h = 1e-5) of the same chain
 // built from the references, tolerance 1e-5 * max|g| + 1e-4 |g|. Also: rows not gathered get exactly zero
-// gradient, empty operands, an operand used twice, and bad shapes.
+// gradient, the scatter at every texel width, empty operands, an operand used twice, bad shapes and
+// ops::check_distinct_rows.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -206,6 +207,11 @@ TEST_F(FunctionalRows, BadShapesThrow) {
   const Tensor five = Tensor::from(ctx(), {5}, std::vector<int32_t>{0, 1, 2, 3, 0});
   const Tensor frows = Tensor::empty(ctx(), {2}, DType::f32);
   const Tensor rows2d = Tensor::from(ctx(), {1, 2}, std::vector<int32_t>{0, 1});
+  EXPECT_NO_THROW(ops::check_distinct_rows(rows, 4));
+  EXPECT_THROW(ops::check_distinct_rows(five, 4), Error);  // 0 twice, and 4 is out of range
+  EXPECT_THROW(ops::check_distinct_rows(five, 5), Error);  // 0 twice
+  EXPECT_THROW(ops::check_distinct_rows(rows, 1), Error);  // 1 is out of range
+  EXPECT_NO_THROW(ops::check_distinct_rows(Tensor::empty(ctx(), {0}, DType::i32), 0));
   vk::Recorder rec(ctx());
   EXPECT_THROW(nn::gather_rows(rec, nullptr, src, frows), Error);
   EXPECT_THROW(nn::gather_rows(rec, nullptr, src, rows2d), Error);

@@ -10,10 +10,11 @@
 namespace uniplane::nn {
 
 // y (R, C) = src[rows[i], :] for src (N, C) and rows (R) i32, each in [0, N) and DISTINCT; R may be 0.
-// Checked: shapes, dtypes, R <= N. Not checked (would need a device readback): the values. Out-of-range
-// rows are undefined in the forward and get no gradient; duplicate rows make the backward undefined.
-// Backward: grad(src)[rows[i]] += dy[i], a deterministic scatter without float atomics (the rows are
-// distinct); rows not named get nothing. rows carries no gradient.
+// Checked: shapes, dtypes, R <= N. Not checked here (it needs a readback): the values;
+// ops::check_distinct_rows (engine/ops/row_gather.h) checks them on the host for debugging and tests.
+// Out-of-range rows are undefined in the forward and get no gradient; duplicate rows make the backward
+// undefined. Backward: grad(src)[rows[i]] += dy[i], a deterministic scatter without float atomics (the rows
+// are distinct); rows not named get nothing. rows carries no gradient.
 Tensor gather_rows(vk::Recorder& rec, Tape* tape, const Tensor& src, const Tensor& rows);
 
 // [a; b] along dimension 0: a (Ra, ...), b (Rb, ...) with equal trailing dimensions, either may have 0

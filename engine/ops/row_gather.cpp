@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 #include "engine/ops/basic.h"
 #include "engine/ops/op_util.h"
@@ -58,6 +59,22 @@ void gather_rows_backward(vk::Recorder& rec, const Tensor& dout, const Tensor& r
   rec.dispatch(ctx.pipelines().get("sparse/scatter_add_rows", vk::SpecConstants().set(0, kLocal1D)),
                {dout.arg(), rows.arg(), dst.arg()}, push, grid_1d(uint64_t(m * c)),
                {op, shape, double(m * c), bytes});
+}
+
+void check_distinct_rows(const Tensor& rows, int64_t n) {
+  const std::string op = "check_distinct_rows";
+  require(rows.defined() && rows.rank() == 1, op, "rows must be an (R) i32 tensor");
+  require_dtype(rows, DType::i32, op);
+  std::vector<uint8_t> seen(size_t(std::max<int64_t>(n, 0)), 0);
+  const std::vector<int32_t> v = rows.download<int32_t>();
+  for (size_t i = 0; i < v.size(); ++i) {
+    require(v[i] >= 0 && v[i] < n, op,
+            "rows[" + std::to_string(i) + "] = " + std::to_string(v[i]) + " is outside [0, " +
+                std::to_string(n) + ")");
+    require(!seen[size_t(v[i])], op,
+            "row " + std::to_string(v[i]) + " appears twice (again at " + std::to_string(i) + ")");
+    seen[size_t(v[i])] = 1;
+  }
 }
 
 }  // namespace uniplane::ops

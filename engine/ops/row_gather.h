@@ -16,4 +16,9 @@ namespace uniplane::ops {
 // dout (M, C) f32, rows (M) i32, dsrc.tensor (N, C) f32 (overwritten: zero-filled first, or accumulated).
 void gather_rows_backward(vk::Recorder& rec, const Tensor& dout, const Tensor& rows, const GradOut& dsrc);
 
+// Throws unless every value of rows (R) i32 is in [0, n) and no value repeats: the gather's contract,
+// checked on the host (a download, so call it only once the work that wrote rows has been submitted and
+// waited for; meant for debugging and tests, not for every step).
+void check_distinct_rows(const Tensor& rows, int64_t n);
+
 }  // namespace uniplane::ops
