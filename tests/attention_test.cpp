@@ -1,0 +1,351 @@
+// ops::attention_forward / attention_backward (fused and unfused) and attention_mask_from_logits against
+// the double reference (tests/reference/attention.h) on fixed seeds and odd sizes: Nq not a multiple of 8,
+// Nk not a multiple of 8 or 32, heads 1/2/4, head_dim 4..64, random masks with fully blocked rows (which
+// attend every key), fully open rows, one-key rows and stray bits past Nk, forced tiny chunks so the
+// combine sees many partials; fused == unfused; bit-identical repeated fused backwards; central finite
+// differences through the tape wrapper (nn::attention); bad shapes throw.
+//
+// Tolerances: inputs in [-1, 1], so scores stay within a few units and every output is a convex
+// combination of values below 1: out atol 2e-5 + 1e-4 relative, lse 2e-5 + 1e-5 relative (float sums of
+// up to a few hundred terms). Gradients sum up to Nk (or Nq) products below a few units: atol 5e-5 + 2e-4
+// relative. Finite differences: the tape's float gradients of an MSE loss against central differences
+// (h = 1e-6) of the same loss on the double reference, 1e-4 * max|g| + 1e-6 absolute, 1e-3 relative.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "engine/nn/functional.h"
+#include "engine/nn/functional_attention.h"
+#include "engine/nn/rng.h"
+#include "engine/ops/attention.h"
+#include "engine/tensor.h"
+#include "engine/vk/recorder.h"
+#include "tests/reference/attention.h"
+#include "tests/reference/compare.h"
+#include "tests/reference/losses.h"
+#include "tests/support/random_vectors.h"
+#include "tests/support/test_device.h"
+
+namespace uniplane {
+namespace {
+
+using test::random_floats;
+using test::widen;
+
+class Attention : public test::VkTest {};
+
+struct Case {
+  ref::AttentionShape s;
+  bool masked;
+  int64_t chunk_keys;  // fused kernel; 0 automatic
+};
+
+const std::vector<Case> kCases = {
+    {{7, 45, 1, 4}, true, 8},     {{7, 45, 2, 8}, false, 0},    {{7, 301, 2, 8}, true, 16},
+    {{7, 301, 4, 16}, true, 0},   {{13, 45, 4, 4}, true, 24},   {{1, 9, 1, 4}, true, 8},
+    {{9, 301, 1, 16}, false, 40}, {{17, 130, 2, 32}, true, 32}, {{5, 67, 1, 64}, true, 0},
+    {{12, 12, 4, 8}, false, 8},  // self-attention shape
+};
+
+// ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully open, row 2 a single key,
+// and stray bits past Nk in the last word (ignored).
+std::vector<uint32_t> random_mask(nn::Rng& rng, const ref::AttentionShape& s) {
+  const int64_t words = (s.nk + 31) / 32;
+  std::vector<uint32_t> m(size_t(s.nq * words), 0u);
+  for (int64_t i = 0; i < s.nq; ++i) {
+    for (int64_t j = 0; j < 32 * words; ++j) {
+      bool on = rng.uniform(0, 1) < 0.3;
+      if (i == 0) on = false;
+      if (i == 1 % s.nq && s.nq > 1) on = true;
+      if (i == 2 && s.nq > 2) on = j == (s.nk * 2) / 3;
+      if (j >= s.nk) on = rng.uniform(0, 1) < 0.5 && i != 0;
+      if (on) m[size_t(i * words + j / 32)] |= 1u << (j % 32);
+    }
+  }
+  return m;
+}
+
+struct Inputs {
+  std::vector<float> q, k, v;
+  std::vector<uint32_t> mask;
+};
+
+Inputs random_inputs(nn::Rng& rng, const Case& c) {
+  const int64_t ch = c.s.heads * c.s.d;
+  Inputs in{random_floats(rng, size_t(c.s.nq * ch)),
+            random_floats(rng, size_t(c.s.nk * ch)),
+            random_floats(rng, size_t(c.s.nk * ch)),
+            {}};
+  if (c.masked) in.mask = random_mask(rng, c.s);
+  return in;
+}
+
+struct Device {
+  Tensor q, k, v, mask;
+};
+
+Device upload(vk::Context& ctx, const Case& c, const Inputs& in) {
+  const int64_t ch = c.s.heads * c.s.d;
+  Device d{Tensor::from(ctx, {c.s.nq, ch}, in.q, "q"), Tensor::from(ctx, {c.s.nk, ch}, in.k, "k"),
+           Tensor::from(ctx, {c.s.nk, ch}, in.v, "v"), Tensor()};
+  if (c.masked) d.mask = Tensor::from(ctx, {c.s.nq, (c.s.nk + 31) / 32}, in.mask, "mask");
+  return d;
+}
+
+ops::AttentionOptions options_of(const Case& c, ops::AttentionKernel kernel) {
+  ops::AttentionOptions o;
+  o.heads = c.s.heads;
+  o.kernel = kernel;
+  o.chunk_keys = c.chunk_keys;
+  return o;
+}
+
+std::string name_of(const Case& c) {
+  return "Nq " + std::to_string(c.s.nq) + " Nk " + std::to_string(c.s.nk) + " heads " +
+         std::to_string(c.s.heads) + " x " + std::to_string(c.s.d) + (c.masked ? " masked" : "") + " chunk " +
+         std::to_string(c.chunk_keys);
+}
+
+const ops::AttentionKernel kKernels[] = {ops::AttentionKernel::fused, ops::AttentionKernel::unfused};
+
+TEST_F(Attention, ForwardMatchesReference) {
+  nn::Rng rng(21);
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(name_of(c));
+    const Inputs in = random_inputs(rng, c);
+    const Device d = upload(ctx(), c, in);
+    const double scale = 1.0 / std::sqrt(double(c.s.d));
+    std::vector<double> want_lse;
+    const auto want = ref::attention(c.s, widen(in.q), widen(in.k), widen(in.v), in.mask, scale, &want_lse);
+    std::vector<std::vector<float>> outs;
+    for (const auto kernel : kKernels) {
+      SCOPED_TRACE(kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
+      const Tensor out = Tensor::empty(ctx(), {c.s.nq, c.s.heads * c.s.d}, DType::f32, "out");
+      const Tensor lse = Tensor::empty(ctx(), {c.s.heads, c.s.nq}, DType::f32, "lse");
+      vk::Recorder rec(ctx());
+      ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, options_of(c, kernel));
+      rec.submit_and_wait();
+      outs.push_back(out.download<float>());
+      EXPECT_TRUE(ref::all_close(outs.back(), want, 2e-5, 1e-4));
+      EXPECT_TRUE(ref::all_close(lse.download<float>(), want_lse, 2e-5, 1e-5));
+    }
+    EXPECT_TRUE(ref::all_close(outs[0], widen(outs[1]), 2e-5, 1e-4)) << "fused vs unfused";
+  }
+}
+
+TEST_F(Attention, ChunkingsAgree) {
+  const Case base{{11, 301, 2, 8}, true, 0};
+  nn::Rng rng(22);
+  const Inputs in = random_inputs(rng, base);
+  const Device d = upload(ctx(), base, in);
+  std::vector<float> first;
+  for (const int64_t chunk : {0, 8, 16, 56, 304, 1024}) {
+    SCOPED_TRACE(chunk);
+    Case c = base;
+    c.chunk_keys = chunk;
+    const Tensor out = Tensor::empty(ctx(), {11, 16}, DType::f32, "out");
+    const Tensor lse = Tensor::empty(ctx(), {2, 11}, DType::f32, "lse");
+    vk::Recorder rec(ctx());
+    ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, options_of(c, ops::AttentionKernel::fused));
+    rec.submit_and_wait();
+    const auto got = out.download<float>();
+    if (first.empty())
+      first = got;
+    else
+      EXPECT_TRUE(ref::all_close(got, widen(first), 1e-6, 1e-5));
+  }
+  EXPECT_EQ(ops::attention_chunking(ctx(), 11, 301, options_of({{11, 301, 2, 8}, true, 8}, {})).chunks, 38);
+}
+
+TEST_F(Attention, BackwardMatchesReference) {
+  nn::Rng rng(23);
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(name_of(c));
+    const int64_t ch = c.s.heads * c.s.d;
+    const Inputs in = random_inputs(rng, c);
+    const Device d = upload(ctx(), c, in);
+    const auto dout_v = random_floats(rng, size_t(c.s.nq * ch));
+    const Tensor dout = Tensor::from(ctx(), {c.s.nq, ch}, dout_v, "dout");
+    const double scale = 1.0 / std::sqrt(double(c.s.d));
+    const auto want =
+        ref::attention_backward(c.s, widen(in.q), widen(in.k), widen(in.v), in.mask, scale, widen(dout_v));
+    const auto base_q = random_floats(rng, in.q.size()), base_k = random_floats(rng, in.k.size()),
+               base_v = random_floats(rng, in.v.size());
+    // Fused: twice (bit-identical), overwriting or accumulating by case; unfused: once, overwriting.
+    const bool fused_accumulates = (&c - kCases.data()) % 2 == 1;
+    for (const auto kernel : kKernels) {
+      for (const bool accumulate : {kernel == ops::AttentionKernel::fused && fused_accumulates}) {
+        SCOPED_TRACE(std::string(kernel == ops::AttentionKernel::fused ? "fused" : "unfused") +
+                     (accumulate ? " accumulate" : ""));
+        const ops::AttentionOptions o = options_of(c, kernel);
+        const Tensor out = Tensor::empty(ctx(), {c.s.nq, ch}, DType::f32, "out");
+        const Tensor lse = Tensor::empty(ctx(), {c.s.heads, c.s.nq}, DType::f32, "lse");
+        std::vector<float> first_q;
+        for (int run = 0; run < (kernel == ops::AttentionKernel::fused ? 2 : 1); ++run) {
+          const Tensor dq = Tensor::from(ctx(), d.q.shape(), base_q, "dq");
+          const Tensor dk = Tensor::from(ctx(), d.k.shape(), base_k, "dk");
+          const Tensor dv = Tensor::from(ctx(), d.v.shape(), base_v, "dv");
+          vk::Recorder rec(ctx());
+          ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, o);
+          ops::attention_backward(rec, d.q, d.k, d.v, d.mask, out, lse, dout,
+                                  {{dq, accumulate}, {dk, accumulate}, {dv, accumulate}}, o);
+          rec.submit_and_wait();
+          const auto gq = dq.download<float>();
+          if (run == 1) {
+            EXPECT_EQ(gq, first_q) << "repeated fused backward differs";
+            continue;
+          }
+          first_q = gq;
+          const auto add = [&](std::vector<double> w, const std::vector<float>& b) {
+            if (accumulate)
+              for (size_t i = 0; i < w.size(); ++i) w[i] += b[i];
+            return w;
+          };
+          EXPECT_TRUE(ref::all_close(gq, add(want.dq, base_q), 5e-5, 2e-4)) << "dq";
+          EXPECT_TRUE(ref::all_close(dk.download<float>(), add(want.dk, base_k), 5e-5, 2e-4)) << "dk";
+          EXPECT_TRUE(ref::all_close(dv.download<float>(), add(want.dv, base_v), 5e-5, 2e-4)) << "dv";
+        }
+      }
+    }
+  }
+}
+
+TEST_F(Attention, PartialGradientsOnly) {
+  const Case c{{9, 77, 2, 8}, true, 16};
+  nn::Rng rng(24);
+  const Inputs in = random_inputs(rng, c);
+  const Device d = upload(ctx(), c, in);
+  const auto dout_v = random_floats(rng, size_t(9 * 16));
+  const Tensor dout = Tensor::from(ctx(), {9, 16}, dout_v, "dout");
+  const auto want = ref::attention_backward(c.s, widen(in.q), widen(in.k), widen(in.v), in.mask,
+                                            1.0 / std::sqrt(8.0), widen(dout_v));
+  for (const auto kernel : kKernels) {
+    const ops::AttentionOptions o = options_of(c, kernel);
+    const Tensor out = Tensor::empty(ctx(), {9, 16}, DType::f32, "out");
+    const Tensor lse = Tensor::empty(ctx(), {2, 9}, DType::f32, "lse");
+    const Tensor dk = Tensor::empty(ctx(), {77, 16}, DType::f32, "dk");
+    const Tensor dv = Tensor::empty(ctx(), {77, 16}, DType::f32, "dv");
+    vk::Recorder rec(ctx());
+    ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, o);
+    ops::attention_backward(rec, d.q, d.k, d.v, d.mask, out, lse, dout, {{}, {dk, false}, {}}, o);
+    ops::attention_backward(rec, d.q, d.k, d.v, d.mask, out, lse, dout, {{}, {}, {dv, false}}, o);
+    rec.submit_and_wait();
+    EXPECT_TRUE(ref::all_close(dk.download<float>(), want.dk, 5e-5, 2e-4));
+    EXPECT_TRUE(ref::all_close(dv.download<float>(), want.dv, 5e-5, 2e-4));
+  }
+}
+
+TEST_F(Attention, TapeGradientsMatchFiniteDifferences) {
+  for (const auto kernel : kKernels) {
+    SCOPED_TRACE(kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
+    const Case c{{5, 19, 2, 4}, true, 8};
+    const int64_t ch = 8;
+    nn::Rng rng(25);
+    const Inputs in = random_inputs(rng, c);
+    const Device d = upload(ctx(), c, in);
+    const auto tv = random_floats(rng, size_t(c.s.nq * ch));
+    const Tensor target = Tensor::from(ctx(), {c.s.nq, ch}, tv, "target");
+    nn::Tape tape(ctx());
+    tape.track(d.q);
+    tape.track(d.k);
+    tape.track(d.v);
+    vk::Recorder rec(ctx());
+    const Tensor out = nn::attention(rec, &tape, d.q, d.k, d.v, d.mask, options_of(c, kernel));
+    const Tensor loss = nn::mse_loss(rec, &tape, out, target);
+    tape.backward(rec, loss);
+    rec.submit_and_wait();
+    auto qd = widen(in.q), kd = widen(in.k), vd = widen(in.v);
+    const auto td = widen(tv);
+    const double scale = 0.5;
+    const auto ref_loss = [&] { return ref::mse(ref::attention(c.s, qd, kd, vd, in.mask, scale), td); };
+    EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-6 * std::max(1.0, ref_loss()));
+    for (const auto& [t, x] : {std::pair{&d.q, &qd}, std::pair{&d.k, &kd}, std::pair{&d.v, &vd}}) {
+      SCOPED_TRACE(t->name());
+      const Tensor* grad = tape.find_grad(*t);
+      ASSERT_NE(grad, nullptr);
+      const auto want = ref::central_difference(*x, 1e-6, [&](const std::vector<double>& xp) {
+        const std::vector<double> keep = *x;
+        *x = xp;
+        const double l = ref_loss();
+        *x = keep;
+        return l;
+      });
+      EXPECT_GT(test::max_abs(want), 1e-3);  // the check is not vacuous
+      EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-4 * test::max_abs(want) + 1e-6, 1e-3));
+    }
+  }
+}
+
+TEST_F(Attention, NoTapeRecordsNothing) {
+  const Case c{{3, 10, 1, 4}, false, 0};
+  nn::Rng rng(26);
+  const Inputs in = random_inputs(rng, c);
+  const Device d = upload(ctx(), c, in);
+  vk::Recorder rec(ctx());
+  const Tensor out = nn::attention(rec, nullptr, d.q, d.k, d.v, Tensor(), options_of(c, {}));
+  rec.submit_and_wait();
+  EXPECT_TRUE(ref::all_close(out.download<float>(),
+                             ref::attention(c.s, widen(in.q), widen(in.k), widen(in.v), {}, 0.5), 2e-5,
+                             1e-4));
+}
+
+TEST_F(Attention, MaskFromLogitsMatchesReference) {
+  nn::Rng rng(27);
+  for (const auto& [nq, nk] : {std::pair<int64_t, int64_t>{7, 45}, {3, 32}, {5, 301}, {1, 1}}) {
+    SCOPED_TRACE(std::to_string(nq) + "x" + std::to_string(nk));
+    auto lv = random_floats(rng, size_t(nq * nk), -2, 2);
+    for (size_t i = 0; i < lv.size(); i += 7) lv[i] = 0.0f;  // on the threshold: set
+    lv[lv.size() / 2] = std::numeric_limits<float>::quiet_NaN();
+    for (const float threshold : {0.0f, 0.5f}) {
+      const Tensor logits = Tensor::from(ctx(), {nq, nk}, lv, "logits");
+      const Tensor bits = Tensor::empty(ctx(), {nq, (nk + 31) / 32}, DType::u32, "bits");
+      vk::Recorder rec(ctx());
+      ops::attention_mask_from_logits(rec, logits, threshold, bits);
+      rec.submit_and_wait();
+      EXPECT_EQ(bits.download<uint32_t>(), ref::attention_mask_from_logits(nq, nk, widen(lv), threshold));
+    }
+  }
+}
+
+TEST_F(Attention, RejectsBadShapes) {
+  const auto f = [&](std::vector<int64_t> shape, DType t = DType::f32) {
+    return Tensor::empty(ctx(), Shape(shape.begin(), shape.end()), t, "t");
+  };
+  const Tensor q = f({7, 16}), k = f({45, 16}), v = f({45, 16}), out = f({7, 16}), lse = f({2, 7});
+  const Tensor mask = f({7, 2}, DType::u32);
+  ops::AttentionOptions o;
+  o.heads = 2;
+  vk::Recorder rec(ctx());
+  EXPECT_NO_THROW(ops::attention_forward(rec, q, k, v, mask, out, lse, o));
+  EXPECT_THROW(ops::attention_forward(rec, q, f({45, 12}), v, mask, out, lse, o), Error);  // C differs
+  EXPECT_THROW(ops::attention_forward(rec, q, k, f({44, 16}), mask, out, lse, o), Error);  // Nk differs
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, f({7, 3}, DType::u32), out, lse, o), Error);  // words
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, f({7, 2}), out, lse, o), Error);  // mask dtype
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, f({7, 15}), lse, o), Error);
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, f({1, 7}), o), Error);
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, q, lse, o), Error);  // out overlaps q
+  ops::AttentionOptions bad = o;
+  bad.heads = 3;  // does not divide 16
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, lse, bad), Error);
+  bad.heads = 8;  // head_dim 2
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, f({8, 7}), bad), Error);
+  bad = o;
+  bad.chunk_keys = 12;  // not a multiple of 8
+  EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, lse, bad), Error);
+  const Tensor wide_q = f({7, 72}), wide_k = f({45, 72}), wide_out = f({7, 72}), wide_lse = f({1, 7});
+  ops::AttentionOptions one;  // head_dim 72 > 64
+  EXPECT_THROW(ops::attention_forward(rec, wide_q, wide_k, wide_k, Tensor(), wide_out, wide_lse, one), Error);
+  const Tensor dout = f({7, 16});
+  EXPECT_THROW(ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{f({7, 8}), false}, {}, {}}, o),
+               Error);
+  EXPECT_THROW(ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{}, {f({7, 16}), false}, {}}, o),
+               Error);
+  EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 1}, DType::u32)), Error);
+  EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 2})), Error);
+}
+
+}  // namespace
+}  // namespace uniplane
