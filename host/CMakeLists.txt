@@ -1,4 +1,5 @@
-# The UniPlane host: scene I/O, keyframes, fragments, planes, tracking (the global plane map), export, evaluation; and the `uniplane` CLI.
+# The UniPlane host: scene I/O, keyframes, fragments, planes, tracking (the global plane map), export,
+# evaluation; and the `uniplane` CLI.
 file(GLOB_RECURSE _host_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(FILTER _host_sources EXCLUDE REGEX "/host/cli/")
 add_library(uniplane_host STATIC ${_host_sources})

@@ -233,7 +233,8 @@ TEST(PlanesFromMasks, BadInputsNameTheField) {
       {"offset[2]", [](host::MaskPlaneInput& in, float v) { in.offset[2] = v; }},
       {"center[11]", [](host::MaskPlaneInput& in, float v) { in.center[11] = v; }},
       {"plane_probability[0]", [](host::MaskPlaneInput& in, float v) { in.plane_probability[0] = v; }},
-      {"mask_logits[13]", [](host::MaskPlaneInput& in, float v) { in.mask_logits[13] = v; }},
+      {"mask_logits[13] (query 0, voxel 13)",
+       [](host::MaskPlaneInput& in, float v) { in.mask_logits[13] = v; }},
       {"embeddings[1]", [](host::MaskPlaneInput& in, float v) { in.embeddings[1] = v; }},
   };
   for (const auto& c : cases)

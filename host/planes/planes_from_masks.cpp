@@ -29,12 +29,13 @@ void check_size(const char* field, size_t got, size_t want, const std::string& w
 }
 
 template <class T>
-void check_finite(const char* field, const std::vector<T>& v, size_t row_length, const char* row_name) {
+void check_finite(const char* field, const std::vector<T>& v, size_t row_length, const char* row_name,
+                  const char* column_name = "component") {
   for (size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(double(v[i]))) {
       std::ostringstream s;
       s << field << "[" << i << "] (" << row_name << " " << i / row_length;
-      if (row_length > 1) s << ", column " << i % row_length;
+      if (row_length > 1) s << ", " << column_name << " " << i % row_length;
       s << ") is not finite (" << double(v[i]) << ")";
       fail(s.str());
     }
@@ -92,8 +93,9 @@ void validate(const MaskPlaneInput& in, const PlanesFromMasksOptions& o) {
   check_finite("offset", in.offset, 1, "voxel");
   check_finite("center", in.center, 3, "voxel");
   check_finite("plane_probability", in.plane_probability, 1, "query");
-  check_finite("mask_logits", in.mask_logits, std::max<size_t>(n, 1), "query");
-  check_finite("embeddings", in.embeddings, size_t(std::max<int64_t>(in.embedding_channels, 1)), "query");
+  check_finite("mask_logits", in.mask_logits, std::max<size_t>(n, 1), "query", "voxel");
+  check_finite("embeddings", in.embeddings, size_t(std::max<int64_t>(in.embedding_channels, 1)), "query",
+               "channel");
   check_probability("occupancy", in.occupancy);
   check_probability("plane_probability", in.plane_probability);
   for (size_t q = 0; q < in.track_ids.size(); ++q)
