@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <set>
@@ -328,6 +329,27 @@ TEST(PlaneMap, ExportWritesFilesThatReadBackWithTheSameIds) {
   for (const auto& n : glb.nodes)
     if (n.name.rfind("plane_", 0) == 0) glb_ids.insert(n.extras.Get("plane_id").GetNumberAsInt());
   EXPECT_EQ(glb_ids, std::set<int>(ids.begin(), ids.end()));
+
+  // Written in another frame: every vertex moves rigidly and stays on its moved plane.
+  host::PlaneMapExportOptions moved;
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(0.7, Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  moved.output_from_map.topLeftCorner<3, 3>() = rot;
+  moved.output_from_map.topRightCorner<3, 1>() = Vector3d(1.5, -2.0, 0.25);
+  const host::PlaneSet out = map.to_plane_set(moved);
+  ASSERT_EQ(out.planes.size(), set.planes.size());
+  for (size_t i = 0; i < set.planes.size(); ++i) {
+    EXPECT_EQ(out.planes[i].id, set.planes[i].id);
+    EXPECT_LT((out.planes[i].normal - rot * set.planes[i].normal).norm(), 1e-12);
+    ASSERT_EQ(out.planes[i].vertices.size(), set.planes[i].vertices.size());
+    for (size_t k = 0; k < out.planes[i].vertices.size(); ++k) {
+      const Vector3d want = rot * set.planes[i].vertices[k] + Vector3d(1.5, -2.0, 0.25);
+      EXPECT_LT((out.planes[i].vertices[k] - want).norm(), 1e-9);
+      EXPECT_NEAR(out.planes[i].normal.dot(want) + out.planes[i].offset, 0.0, 1e-9);
+    }
+  }
+  moved.output_from_map(0, 0) = 2.0;  // a scale is not rigid
+  EXPECT_THROW(map.to_plane_set(moved), Error);
 
   // min_voxels above every plane's size: nothing exported, every id reported.
   left_out.clear();

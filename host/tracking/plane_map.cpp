@@ -1,5 +1,7 @@
 #include "host/tracking/plane_map.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -184,6 +186,12 @@ std::vector<TrackQuery> PlaneMap::track_queries() const {
 }
 
 PlaneSet PlaneMap::to_plane_set(const PlaneMapExportOptions& o, std::vector<int>* left_out) const {
+  const Eigen::Matrix3d rot = o.output_from_map.topLeftCorner<3, 3>();
+  const Eigen::Vector3d shift = o.output_from_map.topRightCorner<3, 1>();
+  if (!o.output_from_map.allFinite() || (rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      rot.determinant() < 0 || (o.output_from_map.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12)
+    throw Error(
+        "PlaneMap::to_plane_set: output_from_map is not a rigid transform (rotation and translation)");
   PlaneSet set;
   for (const auto& p : planes_) {
     std::vector<Eigen::Vector3d> pts;
@@ -197,10 +205,11 @@ PlaneSet PlaneMap::to_plane_set(const PlaneMapExportOptions& o, std::vector<int>
       if (left_out) left_out->push_back(p.id);
       continue;
     }
+    for (auto& x : loop) x = rot * x + shift;
     Plane out;
     out.id = p.id;
-    out.normal = p.normal;
-    out.offset = p.offset;
+    out.normal = (rot * p.normal).normalized();
+    out.offset = p.offset - out.normal.dot(shift);  // n'·(R x + t) + d' = n·x + d
     out.polygons = {std::move(loop)};
     out.color = instance_color(p.id);
     out.score = p.score;

@@ -79,6 +79,9 @@ struct TrackQuery {
 
 struct PlaneMapExportOptions {
   int64_t min_voxels = 10;  // planes with fewer voxel cells are left out (PlanarRecon exports > 10)
+  // Rigid transform from the map's frame (the engine's z-up world) to the frame the files are written in;
+  // DESIGN.md §3 wants the user's own world: pass WorldAlignment::world_from_input.inverse().
+  Eigen::Matrix4d output_from_map = Eigen::Matrix4d::Identity();
 };
 
 class PlaneMap {
@@ -104,7 +107,8 @@ class PlaneMap {
 
   // One host::Plane per plane with at least min_voxels cells: id, (n, d), the convex boundary of its
   // voxels projected onto the plane (host/planes/plane_boundary.h) and its mesh, instance colour, score,
-  // fragments. Planes whose voxels span no area are left out too; their ids go to `left_out` if given.
+  // fragments, all moved by output_from_map (an Error unless it is rigid). Planes whose voxels span no
+  // area are left out too; their ids go to `left_out` if given.
   PlaneSet to_plane_set(const PlaneMapExportOptions& options = {},
                         std::vector<int>* left_out = nullptr) const;
 
