@@ -20,6 +20,7 @@
 #include "host/export/ply_reader.h"
 #include "host/export/ply_writer.h"
 #include "host/planes/plane_boundary.h"
+#include "host/planes/polygon_triangulation.h"
 #include "host/tracking/plane_map.h"
 #include "tests/support/synthetic_mask_planes.h"
 #include "tests/support/temp_dir.h"
@@ -283,6 +284,61 @@ TEST(PlaneMap, ConvexBoundaryOfProjectedPoints) {
   EXPECT_TRUE(host::convex_boundary(Vector3d::UnitZ(), 0, {{0, 0, 0}, {1, 1, 0}, {2, 2, 0}}).empty());
 }
 
+double loop_area(const std::vector<Vector3d>& loop) {  // in the xy plane, counter-clockwise positive
+  double area = 0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const auto &p = loop[i], &r = loop[(i + 1) % loop.size()];
+    area += 0.5 * (p.x() * r.y() - p.y() * r.x());
+  }
+  return area;
+}
+
+TEST(PlaneMap, VoxelOutlineFollowsConcavePlanes) {
+  // An L of 4 cm samples on z = 0.5 (a 1.2 x 0.4 bar and a 0.4 x 0.8 leg), with one sample missing inside
+  // and a stray sample far away: the outline is the L grown by half a cell, the hull is far larger.
+  const double cell = 0.04;
+  std::vector<Vector3d> pts;
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 30; ++j)
+      if ((j < 10 || i < 10) && !(i == 4 && j == 5)) pts.emplace_back(cell * i, cell * j, 0.5);
+  pts.emplace_back(3.0, 3.0, 0.5);
+  const Vector3d n = Vector3d::UnitZ();
+  const auto outline = host::outline_boundary(n, -0.5, pts, cell);
+  const auto hull = host::convex_boundary(n, -0.5, pts);
+  ASSERT_EQ(outline.size(), 6u);  // the L's six corners
+  const double want = (30 * 10 + 10 * 20) * cell * cell;
+  EXPECT_NEAR(loop_area(outline), want, 1e-9);  // ccw, cells of the samples centred on them
+  EXPECT_GT(loop_area(hull), 2 * want);
+  for (const auto& x : outline) EXPECT_NEAR(x.z(), 0.5, 1e-12);
+  // It triangulates as a plane polygon and exports.
+  host::Plane p;
+  p.id = 0;
+  p.normal = n;
+  p.offset = -0.5;
+  p.polygons = {outline};
+  host::mesh_from_polygons(p);
+  EXPECT_NEAR(p.area(), want, 1e-9);
+  // Random blobs with holes, notches and diagonal contacts: always one loop that triangulates, inside
+  // the hull grown by half a cell.
+  nn::Rng rng(21);
+  for (int trial = 0; trial < 25; ++trial) {
+    std::vector<Vector3d> blob;
+    for (int i = 0; i < 16; ++i)
+      for (int j = 0; j < 16; ++j)
+        if (rng.uniform() < 0.55) blob.emplace_back(cell * i, cell * j, 0.5);
+    if (blob.size() < 3) continue;
+    host::Plane q = p;
+    q.polygons = {host::outline_boundary(n, -0.5, blob, cell)};
+    q.vertices.clear();
+    q.faces.clear();
+    ASSERT_GE(q.polygons[0].size(), 4u) << trial;
+    EXPECT_NO_THROW(host::mesh_from_polygons(q)) << trial;
+    EXPECT_GT(q.area(), 0.0);
+    EXPECT_LE(q.area(), 17 * 17 * cell * cell + 1e-9) << trial;
+  }
+  EXPECT_TRUE(host::outline_boundary(n, 0, {}, cell).empty());
+}
+
 TEST(PlaneMap, ExportWritesFilesThatReadBackWithTheSameIds) {
   const auto frags = three_fragments();
   host::PlaneMap map;
@@ -304,6 +360,11 @@ TEST(PlaneMap, ExportWritesFilesThatReadBackWithTheSameIds) {
   EXPECT_GT(set.find(1)->area(), (1.8 - 0.16) * (1.4 - 0.16));
   EXPECT_LT(set.find(1)->area(), 1.8 * 1.4 + 1e-9);
   EXPECT_EQ(set.find(0)->fragments, (std::vector<int>{0, 1, 2}));
+  // The voxel outline of the (rectangular) wall: about the hull's area plus half a voxel around.
+  const host::PlaneSet outlined = map.to_plane_set({.boundary = host::PlaneBoundary::voxel_outline});
+  ASSERT_EQ(outlined.planes.size(), set.planes.size());
+  EXPECT_GT(outlined.find(1)->area(), set.find(1)->area());
+  EXPECT_LT(outlined.find(1)->area(), (1.8 + 0.08) * (1.4 + 0.08));
 
   test::TempDir dir("plane-map-export");
   host::write_planes_json(dir / "planes.json", set);

@@ -199,8 +199,11 @@ PlaneSet PlaneMap::to_plane_set(const PlaneMapExportOptions& o, std::vector<int>
       pts.reserve(p.voxels.size());
       for (const auto& c : p.voxels) pts.push_back(position_of(c));
     }
-    std::vector<Eigen::Vector3d> loop =
-        pts.empty() ? std::vector<Eigen::Vector3d>{} : convex_boundary(p.normal, p.offset, pts);
+    std::vector<Eigen::Vector3d> loop;
+    if (!pts.empty())
+      loop = o.boundary == PlaneBoundary::convex_hull
+                 ? convex_boundary(p.normal, p.offset, pts)
+                 : outline_boundary(p.normal, p.offset, pts, options_.voxel_size_m);
     if (loop.empty()) {
       if (left_out) left_out->push_back(p.id);
       continue;

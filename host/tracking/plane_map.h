@@ -77,8 +77,14 @@ struct TrackQuery {
   std::vector<float> embedding;
 };
 
+enum class PlaneBoundary {
+  convex_hull,    // convex_boundary of the voxels (the paper's convex planes; PlanarRecon's filled hull)
+  voxel_outline,  // outline_boundary of the voxels' footprint, one voxel per cell (concave planes)
+};
+
 struct PlaneMapExportOptions {
   int64_t min_voxels = 10;  // planes with fewer voxel cells are left out (PlanarRecon exports > 10)
+  PlaneBoundary boundary = PlaneBoundary::convex_hull;
   // Rigid transform from the map's frame (the engine's z-up world) to the frame the files are written in;
   // DESIGN.md §3 wants the user's own world: pass WorldAlignment::world_from_input.inverse().
   Eigen::Matrix4d output_from_map = Eigen::Matrix4d::Identity();
@@ -106,9 +112,9 @@ class PlaneMap {
   Eigen::Vector3d position_of(const VoxelCell& cell) const;
 
   // One host::Plane per plane with at least min_voxels cells: id, (n, d), the convex boundary of its
-  // voxels projected onto the plane (host/planes/plane_boundary.h) and its mesh, instance colour, score,
-  // fragments, all moved by output_from_map (an Error unless it is rigid). Planes whose voxels span no
-  // area are left out too; their ids go to `left_out` if given.
+  // voxels projected onto the plane (options.boundary, host/planes/plane_boundary.h) and its mesh, instance
+  // colour, score, fragments, all moved by output_from_map (an Error unless it is rigid). Planes whose voxels
+  // span no area are left out too; their ids go to `left_out` if given.
   PlaneSet to_plane_set(const PlaneMapExportOptions& options = {},
                         std::vector<int>* left_out = nullptr) const;
 
