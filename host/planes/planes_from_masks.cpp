@@ -110,17 +110,28 @@ double sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
 }
 
-// Weighted median (the lower one at an exact half); values and weights of equal length, total > 0.
+// Weighted median: the smallest value whose cumulative weight (in value order) reaches half the total.
+// Expected O(n) by repeated selection (nth_element) instead of a sort: it runs several times per IRLS step.
 double weighted_median(std::vector<std::pair<double, double>> vw) {
-  std::sort(vw.begin(), vw.end());
+  if (vw.empty()) return 0.0;
   double total = 0;
-  for (const auto& [v, w] : vw) total += w;
-  double acc = 0;
-  for (const auto& [v, w] : vw) {
-    acc += w;
-    if (acc >= 0.5 * total) return v;
+  for (const auto& e : vw) total += e.second;
+  const double target = 0.5 * total;
+  size_t lo = 0, hi = vw.size();
+  double before = 0;  // weight of the values ranked below lo
+  while (hi - lo > 1) {
+    const size_t mid = lo + (hi - lo) / 2;
+    std::nth_element(vw.begin() + ptrdiff_t(lo), vw.begin() + ptrdiff_t(mid), vw.begin() + ptrdiff_t(hi));
+    double left = 0;
+    for (size_t i = lo; i < mid; ++i) left += vw[i].second;
+    if (before + left >= target) {
+      hi = mid;
+    } else {
+      before += left;
+      lo = mid;
+    }
   }
-  return vw.empty() ? 0.0 : vw.back().first;
+  return vw[lo].first;
 }
 
 double tukey(double r, double cutoff) {
@@ -190,7 +201,7 @@ FitResult robust_fit(const std::vector<VoxelEvidence>& ev, double voxel_size,
     stats = s;
     n = p.normal;
     d = p.offset;
-    if (change < 1e-9) break;
+    if (change < 1e-7) break;  // radians and voxel sizes: far below any tolerance
   }
   FitResult r{n, d, stats, 0, 0};
   double sw = 0, sr2 = 0;
