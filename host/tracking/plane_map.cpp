@@ -78,21 +78,22 @@ void PlaneMap::merge_into(MapPlane& p, const MaskPlane& det, const std::vector<V
   std::set_union(p.voxels.begin(), p.voxels.end(), cells.begin(), cells.end(), std::back_inserter(merged));
   p.voxels = std::move(merged);
   const double w = double(det.voxels.size());
-  p.center_sum += w * det.center;
-  p.center_weight += w;
-  const Eigen::Vector3d c = p.center_sum / p.center_weight;
+  p.sums.center_sum += w * det.center;
+  p.sums.center_weight += w;
+  const Eigen::Vector3d c = p.sums.center_sum / p.sums.center_weight;
   p.center = c - (p.normal.dot(c) + p.offset) * p.normal;
-  if (p.last_fragment != fragment) p.embedding_score = -1;  // a new fragment: its embedding replaces the old
-  if (det.score > p.embedding_score) {
+  if (p.last_fragment != fragment)
+    p.sums.embedding_score = -1;  // a new fragment: its embedding replaces the old
+  if (det.score > p.sums.embedding_score) {
     p.embedding = det.embedding;
-    p.embedding_score = det.score;
+    p.sums.embedding_score = det.score;
   }
   if (fresh) p.first_fragment = fragment;
   if (p.fragments.empty() || p.fragments.back() != fragment) p.fragments.push_back(fragment);
   p.last_fragment = fragment;
   ++p.detections;
-  p.score_sum += det.score;
-  p.score = p.score_sum / p.detections;
+  p.sums.score_sum += det.score;
+  p.score = p.sums.score_sum / p.detections;
 }
 
 int PlaneMap::geometric_match(const MaskPlane& det, const std::vector<VoxelCell>& cells) const {

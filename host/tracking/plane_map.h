@@ -59,10 +59,13 @@ struct MapPlane {
   int detections = 0;
   double score = 0;  // mean of its detections' scores
 
-  // Private bookkeeping of the running means.
-  double center_weight = 0;
-  Eigen::Vector3d center_sum = Eigen::Vector3d::Zero();
-  double score_sum = 0, embedding_score = -1;
+  // The sums behind center, score and embedding (maintained by PlaneMap; read-only for callers).
+  struct RunningSums {
+    double center_weight = 0;
+    Eigen::Vector3d center_sum = Eigen::Vector3d::Zero();
+    double score_sum = 0;
+    double embedding_score = -1;  // score of the detection the embedding came from, in last_fragment
+  } sums;
 };
 
 enum class PlaneMatch { tracked, geometric, created };
