@@ -1,5 +1,6 @@
-# The UniPlane host: scene I/O, keyframes, fragments, planes, tracking (the global plane map), export,
-# evaluation; and the `uniplane` CLI.
+# The UniPlane host: scene I/O, keyframes, fragments, planes, tracking (the global plane map), training
+# (Hungarian matching), export, evaluation; and the `uniplane` CLI. Every .cpp under host/ except host/cli/
+# goes into uniplane_host (a new folder needs no edit here).
 file(GLOB_RECURSE _host_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(FILTER _host_sources EXCLUDE REGEX "/host/cli/")
 add_library(uniplane_host STATIC ${_host_sources})
