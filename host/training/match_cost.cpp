@@ -11,9 +11,14 @@
 namespace uniplane::host::training {
 namespace {
 
-// log(1 + exp(x)) without overflow.
-double softplus(double x) {
-  return std::max(x, 0.0) + std::log1p(std::exp(-std::abs(x)));
+// softplus(x) = log(1 + exp(x)) (the BCE of logit x against t = 0) and σ(x), from one exp and one log1p,
+// without overflow.
+struct SoftplusSigmoid {
+  double softplus, sigmoid;
+};
+SoftplusSigmoid softplus_sigmoid(double x) {
+  const double e = std::exp(-std::abs(x));
+  return {std::max(x, 0.0) + std::log1p(e), x >= 0 ? 1.0 / (1.0 + e) : e / (1.0 + e)};
 }
 
 void check_inputs(const MatchInputs& in, const char* call) {
@@ -102,7 +107,7 @@ std::vector<double> match_cost_on_samples(const MatchInputs& in, std::span<const
     if (in.gt_plane[size_t(v)] >= 0) gt_count[size_t(in.gt_plane[size_t(v)])] += 1.0;
   }
   const double inv_n = 1.0 / double(samples.size());
-  // Per GT plane, for one query: Σ_{t=1} (softplus(−x) − softplus(x)) and Σ_{t=1} σ(x).
+  // Per GT plane, for one query: Σ_{t=1} (softplus(−x) − softplus(x)) = Σ_{t=1} −x, and Σ_{t=1} σ(x).
   std::vector<double> bce_delta(static_cast<size_t>(ngt)), sig_in(static_cast<size_t>(ngt));
   for (int q = 0; q < nq; ++q) {
     const double l0 = in.class_logits[size_t(q) * 2], l1 = in.class_logits[size_t(q) * 2 + 1];
@@ -117,14 +122,13 @@ std::vector<double> match_cost_on_samples(const MatchInputs& in, std::span<const
         throw Error("match_cost: mask logit of query " + std::to_string(q) + " at voxel " +
                     std::to_string(v) + " is not finite");
       }
-      const double neg = softplus(x);  // BCE against t = 0
-      const double sig = 1.0 / (1.0 + std::exp(-x));
-      neg_sum += neg;
-      sig_sum += sig;
+      const SoftplusSigmoid f = softplus_sigmoid(x);
+      neg_sum += f.softplus;
+      sig_sum += f.sigmoid;
       const int32_t g = in.gt_plane[size_t(v)];
       if (g >= 0) {
-        bce_delta[size_t(g)] += softplus(-x) - neg;  // BCE against t = 1 instead
-        sig_in[size_t(g)] += sig;
+        bce_delta[size_t(g)] -= x;  // BCE against t = 1 instead: softplus(−x) = softplus(x) − x
+        sig_in[size_t(g)] += f.sigmoid;
       }
     }
     for (int g = 0; g < ngt; ++g) {
