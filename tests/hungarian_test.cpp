@@ -376,6 +376,29 @@ TEST(MatchCost, GtPlaneWithoutSampledVoxelsAndEmptyShapes) {
   EXPECT_TRUE(match_cost(none.inputs()).empty());
 }
 
+TEST(MatchCost, ExtremeLogitsStayFiniteAndAccurate) {
+  // Saturated logits: the direct log σ / log(1 − σ) would give log(0); the stable form stays finite and
+  // accurate.
+  Fragment f;
+  f.nq = 1;
+  f.nv = 2;
+  f.ngt = 2;
+  f.class_logits = {80.0f, -80.0f};  // p(plane) = 1
+  f.mask_logits = {60.0f, -60.0f};
+  f.gt = {0, 1};
+  MatchCostOptions bce_only;
+  bce_only.class_weight = 0;
+  bce_only.mask_weight = 1;
+  bce_only.dice_weight = 0;
+  const auto bce = match_cost(f.inputs(), bce_only);
+  // Both voxels right for plane 0: ~1e-26, resolved to the absolute accuracy of a sum of terms of size 60.
+  EXPECT_NEAR(bce[0], std::log1p(std::exp(-60.0)), 1e-13);
+  EXPECT_NEAR(bce[1], 60.0, 1e-12);  // both wrong by 60 for plane 1: (60 + 60) / 2
+  const auto total = match_cost(f.inputs());
+  EXPECT_NEAR(total[0], -2.0 + 5 * bce[0] + 5 * (1 - 3.0 / 3.0), 1e-12);
+  EXPECT_NEAR(total[1], -2.0 + 5 * 60.0 + 5 * (1 - 1.0 / 3.0), 1e-12);
+}
+
 TEST(MatchCost, RefusesBadInputs) {
   const Fragment good = random_fragment(3, 10, 2, 1);
   auto expect_error = [](const Fragment& f, const std::string& needle, MatchCostOptions o = {}) {
