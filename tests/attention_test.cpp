@@ -21,6 +21,7 @@
 #include "engine/nn/functional_attention.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/attention.h"
+#include "engine/ops/rows.h"
 #include "engine/tensor.h"
 #include "engine/vk/recorder.h"
 #include "tests/reference/attention.h"
@@ -335,6 +336,10 @@ TEST_F(Attention, RejectsBadShapes) {
   bad = o;
   bad.chunk_keys = 12;  // not a multiple of 8
   EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, lse, bad), Error);
+  if (ops::loop_iteration_limit(ctx().caps()) != UINT64_MAX) {
+    bad.chunk_keys = 8 * 65536;  // one invocation would loop past llvmpipe's limit
+    EXPECT_THROW(ops::attention_forward(rec, q, k, v, mask, out, lse, bad), Error);
+  }
   const Tensor wide_q = f({7, 72}), wide_k = f({45, 72}), wide_out = f({7, 72}), wide_lse = f({1, 7});
   ops::AttentionOptions one;  // head_dim 72 > 64
   EXPECT_THROW(ops::attention_forward(rec, wide_q, wide_k, wide_k, Tensor(), wide_out, wide_lse, one), Error);

@@ -1,6 +1,7 @@
 // `uniplane bench gemm --tile` through the real executable: a forced rotation tile is the one that runs
 // (its description is printed and the result matches Eigen, else the command fails; validation on, no
 // message), and malformed or out-of-range tiles exit non-zero with one line naming the option and the rule.
+// `uniplane bench attention` on a tiny shape: both paths run and agree, a malformed shape is refused.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -31,6 +32,19 @@ TEST(CliBench, GemmRefusesBadTiles) {
         << r.output;
     EXPECT_EQ(r.output.find("ratio shader"), std::string::npos) << "ran anyway: " << r.output;
   }
+}
+
+TEST(CliBench, AttentionTinyShape) {
+  const auto r = run_cli(UNIPLANE_CLI,
+                         "--validation --no-cache bench attention --shapes 16:2:9 --keys 301 --repeats 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("16/2/9"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unfused"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("max rel err"), std::string::npos) << r.output;
+  const auto bad = run_cli(UNIPLANE_CLI, "bench attention --shapes 16:2 --keys 301 --repeats 1");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
+  EXPECT_NE(bad.output.find("must be C:HEADS:NQ"), std::string::npos) << bad.output;
 }
 
 }  // namespace

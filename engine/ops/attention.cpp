@@ -267,7 +267,8 @@ bool attention_fused_supported(vk::Context& ctx) {
 AttentionChunking attention_chunking(vk::Context& ctx, int64_t nq, int64_t nk,
                                      const AttentionOptions& options) {
   const uint64_t limit = loop_iteration_limit(ctx.caps());
-  const int64_t max_chunk = limit == UINT64_MAX ? (int64_t(1) << 40) : int64_t(limit - kLoopReserve) / 8 * 8;
+  // A chunk loops over its keys 8 at a time.
+  const int64_t max_chunk = limit == UINT64_MAX ? (int64_t(1) << 40) : int64_t(limit - kLoopReserve) * 8;
   int64_t chunk = options.chunk_keys;
   if (chunk > 0) {
     require(chunk % 8 == 0 && chunk <= max_chunk, kOp,
@@ -280,7 +281,13 @@ AttentionChunking attention_chunking(vk::Context& ctx, int64_t nq, int64_t nk,
     chunk = ((nk + want - 1) / want + 7) / 8 * 8;
     chunk = std::min(std::max(chunk, kMinChunkKeys), max_chunk);
   }
-  return {chunk, (std::max<int64_t>(nk, 1) + chunk - 1) / chunk};
+  const int64_t chunks = (std::max<int64_t>(nk, 1) + chunk - 1) / chunk;
+  // The combines walk the chunks twice per invocation.
+  require(uint64_t(2 * chunks) + kLoopReserve <= limit, kOp,
+          std::to_string(chunks) + " chunks of " + std::to_string(chunk) +
+              " keys exceed the loop limit of device '" + ctx.caps().name +
+              "' in the combine; use larger chunks");
+  return {chunk, chunks};
 }
 
 void attention_forward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const Tensor& v,

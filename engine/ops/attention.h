@@ -24,8 +24,9 @@
 //    the matching GEMM / softmax backward; temporaries O(Nq * Nk) per head.
 // automatic is fused where the device allows it, unfused otherwise.
 //
-// On llvmpipe (65535 loop iterations per invocation) a chunk holds at most 8 * 65000 keys and the
-// dk/dv pass loops over Nq / 8 query blocks; both are checked, and the automatic chunking keeps below it.
+// On llvmpipe (65535 loop iterations per invocation) a chunk holds at most 8 * (65535 - 64) keys, the
+// combines walk at most (65535 - 64) / 2 chunks and the dk/dv pass loops over Nq / 8 query blocks; each is
+// checked (a clear error, never a truncated sum), and the automatic chunking stays within them.
 #pragma once
 
 #include <cstdint>
