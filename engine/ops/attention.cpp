@@ -161,24 +161,29 @@ void fused_backward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const T
   if (!want_dk && !want_dv) return;
   const Tensor dummy = Tensor::empty(ctx, {4}, DType::f32, "attention_unused_grad");
   const uint64_t groups = uint64_t(kblocks * s.heads);
-  FusedPush push = fused_push(s, ch, groups);
-  const auto& pipe = group_pipeline(ctx, "attention/backward_dkdv",
-                                    vk::SpecConstants()
-                                        .set(1, uint32_t(d4))
-                                        .set_bool(2, s.masked)
-                                        .set_bool(3, want_dk)
-                                        .set_bool(4, want_dv)
-                                        .set_bool(5, g.dk.accumulate)
-                                        .set_bool(6, g.dv.accumulate));
-  const Tensor& dk = want_dk ? g.dk.tensor : dummy;
-  const Tensor& dv = want_dv ? g.dv.tensor : dummy;
-  rec.dispatch(pipe,
-               {q.arg(kVec4), k.arg(kVec4), v.arg(kVec4), m.mask.arg(kUint), m.open.arg(kUint),
-                dout.arg(kVec4), lse.arg(kFloat), delta.arg(kFloat), dk.arg(), dv.arg()},
-               push, group_grid(ctx, groups),
-               {"attention_backward_dkdv", s.text(),
-                pairs * (2.0 * double(s.d) * (1 + (want_dk ? 2 : 0) + (want_dv ? 1 : 0)) + 4.0),
-                8.0 * double(s.nq) * double(s.c) * double(kblocks) + 4.0 * double(s.nk * s.c) * 4});
+  const FusedPush push = fused_push(s, ch, groups);
+  const auto dispatch = [&](bool dk_pass, bool dv_pass) {
+    const auto& pipe = group_pipeline(ctx, "attention/backward_dkdv",
+                                      vk::SpecConstants()
+                                          .set(1, uint32_t(d4))
+                                          .set_bool(2, s.masked)
+                                          .set_bool(3, dk_pass)
+                                          .set_bool(4, dv_pass)
+                                          .set_bool(5, g.dk.accumulate)
+                                          .set_bool(6, g.dv.accumulate));
+    const Tensor& dk = dk_pass ? g.dk.tensor : dummy;
+    const Tensor& dv = dv_pass ? g.dv.tensor : dummy;
+    // Scores (2 D per pair), dout.v and ds q for dk (4 D), p dout for dv (2 D).
+    rec.dispatch(
+        pipe,
+        {q.arg(kVec4), k.arg(kVec4), v.arg(kVec4), m.mask.arg(kUint), m.open.arg(kUint), dout.arg(kVec4),
+         lse.arg(kFloat), delta.arg(kFloat), dk.arg(), dv.arg()},
+        push, group_grid(ctx, groups),
+        {dk_pass ? (dv_pass ? "attention_backward_dkdv" : "attention_backward_dk") : "attention_backward_dv",
+         s.text(), pairs * (2.0 * double(s.d) * (1 + (dk_pass ? 2 : 0) + (dv_pass ? 1 : 0)) + 4.0),
+         8.0 * double(s.nq) * double(s.c) * double(kblocks) + 4.0 * double(s.nk * s.c) * 4});
+  };
+  dispatch(want_dk, want_dv);
 }
 
 }  // namespace

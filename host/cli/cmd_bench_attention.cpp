@@ -14,8 +14,9 @@ void add_bench_attention(CLI::App& bench, GlobalOptions& g) {
                                    "Masked multi-head attention (ops::attention_forward / backward), fused "
                                    "flash-style kernel vs the unfused GEMM + softmax path");
   cmd->add_option("--shapes", o->shapes, "Shapes as C:HEADS:NQ (the decoder's small and paper models)")
+      ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--keys", o->keys, "Key counts Nk")->capture_default_str();
+  cmd->add_option("--keys", o->keys, "Key counts Nk")->delimiter(',')->capture_default_str();
   cmd->add_option("--mask-density", o->mask_density, "Fraction of mask bits set")->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "Timed repeats (median reported)")->capture_default_str();
   cmd->add_flag("!--no-unfused", o->unfused, "Time only the fused path");

@@ -4,8 +4,8 @@
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
 // Fused attention backward to k and v: one 8-lane group per (block of 8 keys, head); lane l owns key
-// 8·kb + l (its k and v rows of the head in registers) and loops over all queries in blocks of 8, the
-// lanes fetching queries i0 + l (q, dout, lse, delta, mask word) and rotating them around the group.
+// 8·kb + l and loops over all queries in blocks of 8, the lanes fetching queries i0 + l (q, dout, lse,
+// delta, mask word) and rotating them around the group. WANT_DK / WANT_DV pick the outputs.
 // p = exp(scale q.k - lse) (0 where masked), ds = p (dout.v - delta); dv = sum_i p dout_i,
 // dk = scale sum_i ds q_i. Every key's sums run in query order: deterministic without atomics.
 #include "groups.glsl"
@@ -36,12 +36,10 @@ void main() {
   const uint kb = g % p.kblocks, h = g / p.kblocks;
   const uint j = kb * 8u + lane, jf = min(j, p.nk - 1u), j0 = kb * 8u;
   const uint krow = jf * p.c4 + h * D4;
-  vec4 kv[D4], vv[D4], gk[D4], gv[D4];
-  [[unroll]] for (uint d = 0u; d < D4; ++d) {
-    kv[d] = p.scale * texelFetch(k, int(krow + d));
-    vv[d] = texelFetch(v, int(krow + d));
-    gk[d] = gv[d] = vec4(0.0);
-  }
+  // The lane's k and v rows are fetched again each step rather than held: fewer live registers (llvmpipe
+  // spills past about 32 vectors).
+  vec4 gk[D4], gv[D4];
+  [[unroll]] for (uint d = 0u; d < D4; ++d) gk[d] = gv[d] = vec4(0.0);
   for (uint i0 = 0u; i0 < p.nq; i0 += 8u) {
     const uint iq = i0 + lane, qi = min(iq, p.nq - 1u);  // the query this lane fetches
     const uint qrow = qi * p.c4 + h * D4;
@@ -50,25 +48,27 @@ void main() {
     float s[8], dp[8];
     [[unroll]] for (uint r = 0u; r < 8u; ++r) s[r] = dp[r] = 0.0;
     [[unroll]] for (uint d = 0u; d < D4; ++d) {
-      const vec4 qq = texelFetch(q, int(qrow + d));
-      const vec4 od = texelFetch(dout, int(qrow + d));
-      [[unroll]] for (uint r = 0u; r < 8u; ++r) {
-        s[r] += dot(kv[d], subgroupShuffle(qq, rotated(r)));
-        if (WANT_DK) dp[r] += dot(vv[d], subgroupShuffle(od, rotated(r)));
+      const vec4 qq = texelFetch(q, int(qrow + d)), kk = texelFetch(k, int(krow + d));
+      [[unroll]] for (uint r = 0u; r < 8u; ++r) s[r] += dot(kk, subgroupShuffle(qq, rotated(r)));
+      if (WANT_DK) {
+        const vec4 od = texelFetch(dout, int(qrow + d)), vv = texelFetch(v, int(krow + d));
+        [[unroll]] for (uint r = 0u; r < 8u; ++r) dp[r] += dot(vv, subgroupShuffle(od, rotated(r)));
       }
     }
     [[unroll]] for (uint r = 0u; r < 8u; ++r) {
       const uint src = rotated(r);
       const bool ok = j < p.nk && ((subgroupShuffle(bits, src) >> lane) & 1u) != 0u;
-      s[r] = ok ? exp(s[r] - subgroupShuffle(lse_q, src)) : 0.0;       // p
+      s[r] = ok ? exp(p.scale * s[r] - subgroupShuffle(lse_q, src)) : 0.0;  // p
       dp[r] = s[r] * (dp[r] - subgroupShuffle(delta_q, src));          // ds
     }
     [[unroll]] for (uint d = 0u; d < D4; ++d) {
-      const vec4 qq = texelFetch(q, int(qrow + d));
-      const vec4 od = texelFetch(dout, int(qrow + d));
-      [[unroll]] for (uint r = 0u; r < 8u; ++r) {
-        if (WANT_DV) gv[d] += s[r] * subgroupShuffle(od, rotated(r));
-        if (WANT_DK) gk[d] += dp[r] * subgroupShuffle(qq, rotated(r));
+      if (WANT_DV) {
+        const vec4 od = texelFetch(dout, int(qrow + d));
+        [[unroll]] for (uint r = 0u; r < 8u; ++r) gv[d] += s[r] * subgroupShuffle(od, rotated(r));
+      }
+      if (WANT_DK) {
+        const vec4 qq = texelFetch(q, int(qrow + d));
+        [[unroll]] for (uint r = 0u; r < 8u; ++r) gk[d] += dp[r] * subgroupShuffle(qq, rotated(r));
       }
     }
   }

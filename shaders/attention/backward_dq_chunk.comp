@@ -29,8 +29,6 @@ void main() {
   const uint qb = g % p.qblocks, t = g / p.qblocks, h = t % p.heads, c = t / p.heads;
   const uint i = qb * 8u + lane, qi = min(i, p.nq - 1u);
   const uint qrow = qi * p.c4 + h * D4;
-  vec4 qv[D4];
-  [[unroll]] for (uint d = 0u; d < D4; ++d) qv[d] = p.scale * texelFetch(q, int(qrow + d));
   const float lse_i = texelFetch(lse, int(h * p.nq + qi)).x, delta_i = texelFetch(delta, int(h * p.nq + qi)).x;
   vec4 acc[D4];
   [[unroll]] for (uint d = 0u; d < D4; ++d) acc[d] = vec4(0.0);
@@ -42,9 +40,10 @@ void main() {
     [[unroll]] for (uint d = 0u; d < D4; ++d) {
       const vec4 kk = texelFetch(k, int(jf * p.c4 + h * D4 + d));
       const vec4 vv = texelFetch(v, int(jf * p.c4 + h * D4 + d));
-      const vec4 od = texelFetch(dout, int(qrow + d));
+      // q and dout are fetched again each step rather than held: fewer live registers.
+      const vec4 qq = texelFetch(q, int(qrow + d)), od = texelFetch(dout, int(qrow + d));
       [[unroll]] for (uint r = 0u; r < 8u; ++r) {
-        s[r] += dot(qv[d], subgroupShuffle(kk, rotated(r)));
+        s[r] += dot(qq, subgroupShuffle(kk, rotated(r)));
         dp[r] += dot(od, subgroupShuffle(vv, rotated(r)));
       }
     }
@@ -52,7 +51,7 @@ void main() {
     [[unroll]] for (uint r = 0u; r < 8u; ++r) {
       const uint b = (lane + r) & 7u;
       const bool ok = j0 + b < p.nk && ((bits >> b) & 1u) != 0u;
-      s[r] = ok ? exp(s[r] - lse_i) * (dp[r] - delta_i) : 0.0;  // ds
+      s[r] = ok ? exp(p.scale * s[r] - lse_i) * (dp[r] - delta_i) : 0.0;  // ds
     }
     [[unroll]] for (uint d = 0u; d < D4; ++d) {
       const vec4 kk = texelFetch(k, int(jf * p.c4 + h * D4 + d));

@@ -4,7 +4,7 @@
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
 // Fused attention forward, one chunk of keys: one 8-lane group per (block of 8 queries, head, chunk);
-// group lane l owns query 8·qb + l (its scaled q row of the head in registers). Each step the lanes fetch
+// group lane l owns query 8·qb + l. Each step the lanes fetch
 // keys j0 + l (k and v rows of the head, texel fetches) and rotate them around the group, so lane l scores
 // key j0 + ((l + r) & 7) at rotation r. The lane keeps the online softmax of its query over the chunk:
 // running max m, sum l of exp(s - m), acc = sum exp(s - m) v. Writes the partials (m, l) and acc per
@@ -30,8 +30,7 @@ void main() {
   const uint lane = group_lane();
   const uint qb = g % p.qblocks, t = g / p.qblocks, h = t % p.heads, c = t / p.heads;
   const uint i = qb * 8u + lane, qi = min(i, p.nq - 1u);
-  vec4 qv[D4];
-  [[unroll]] for (uint d = 0u; d < D4; ++d) qv[d] = p.scale * texelFetch(q, int(qi * p.c4 + h * D4 + d));
+  const uint qrow = qi * p.c4 + h * D4;
   vec4 acc[D4];
   [[unroll]] for (uint d = 0u; d < D4; ++d) acc[d] = vec4(0.0);
   float m = M_START, l = 0.0;
@@ -41,13 +40,16 @@ void main() {
     float s[8];
     [[unroll]] for (uint r = 0u; r < 8u; ++r) s[r] = 0.0;
     [[unroll]] for (uint d = 0u; d < D4; ++d) {
+      // q is fetched again each step rather than held: fewer live registers (llvmpipe spills past ~32).
+      const vec4 qq = texelFetch(q, int(qrow + d));
       const vec4 kk = texelFetch(k, int(jf * p.c4 + h * D4 + d));
-      [[unroll]] for (uint r = 0u; r < 8u; ++r) s[r] += dot(qv[d], subgroupShuffle(kk, rotated(r)));
+      [[unroll]] for (uint r = 0u; r < 8u; ++r) s[r] += dot(qq, subgroupShuffle(kk, rotated(r)));
     }
     const uint bits = mask_bits(qi, j0);
     float mx = m;
     [[unroll]] for (uint r = 0u; r < 8u; ++r) {
       const uint b = (lane + r) & 7u;
+      s[r] *= p.scale;
       if (j0 + b >= p.nk || ((bits >> b) & 1u) == 0u) s[r] = NEG_MASKED;
       mx = max(mx, s[r]);
     }
