@@ -348,6 +348,9 @@ TEST_F(Attention, RejectsBadShapes) {
                Error);
   EXPECT_THROW(ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{}, {f({7, 16}), false}, {}}, o),
                Error);
+  const Tensor dkv = f({45, 16});  // one target for two gradients
+  EXPECT_THROW(
+      ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{}, {dkv, false}, {dkv, true}}, o), Error);
   EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 1}, DType::u32)), Error);
   EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 2})), Error);
 }

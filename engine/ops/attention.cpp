@@ -331,8 +331,9 @@ void attention_backward(vk::Recorder& rec, const Tensor& q, const Tensor& k, con
     for (const Tensor* t : {&q, &k, &v, &mask, &out, &lse, &dout})
       if (t->defined()) require_safe_alias(g->tensor, *t, false, what);
   }
-  if (grads.dk.tensor.defined() && grads.dv.tensor.defined())
-    require_safe_alias(grads.dk.tensor, grads.dv.tensor, false, what);
+  for (const auto& [a, b] :
+       {std::pair{&grads.dq, &grads.dk}, std::pair{&grads.dq, &grads.dv}, std::pair{&grads.dk, &grads.dv}})
+    if (a->tensor.defined() && b->tensor.defined()) require_safe_alias(a->tensor, b->tensor, false, what);
   if (!grads.dq.tensor.defined() && !grads.dk.tensor.defined() && !grads.dv.tensor.defined()) return;
   if (use_fused(q.context(), options.kernel, what))
     fused_backward(rec, q, k, v, mask, out, lse, dout, grads, s, options);

@@ -59,7 +59,8 @@ struct AttentionGrads {
 };
 
 // out and lse are the forward's outputs for the same inputs, dout (Nq, C) the gradient arriving at out.
-// dq (Nq, C), dk, dv (Nk, C) are overwritten or accumulated. The mask gets no gradient.
+// dq (Nq, C), dk, dv (Nk, C) are overwritten or accumulated; they must not overlap each other or the
+// inputs. The mask gets no gradient.
 void attention_backward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const Tensor& v,
                         const Tensor& mask, const Tensor& out, const Tensor& lse, const Tensor& dout,
                         const AttentionGrads& grads, const AttentionOptions& options);
