@@ -49,6 +49,7 @@ const std::vector<Case> kCases = {
     {{7, 301, 4, 16}, true, 0},   {{13, 45, 4, 4}, true, 24},   {{1, 9, 1, 4}, true, 8},
     {{9, 301, 1, 16}, false, 40}, {{17, 130, 2, 32}, true, 32}, {{5, 67, 1, 64}, true, 0},
     {{12, 12, 4, 8}, false, 8},  // self-attention shape
+    {{3, 5, 2, 4}, true, 0},     // fewer keys than one step of 8
 };
 
 // ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully open, row 2 a single key,
