@@ -46,8 +46,9 @@ struct DqCombinePush {
   float scale;
 };
 
+// A multiple of every subgroup size the device may use (full subgroups need one of maxSubgroupSize).
 uint32_t fused_local(const vk::DeviceCaps& caps) {
-  return std::max<uint32_t>(64, caps.subgroup_size);
+  return std::max({64u, caps.subgroup_size, caps.max_subgroup_size});
 }
 
 // The 8-lane-group kernels' pipeline: local size a multiple of the subgroup size, full subgroups.
