@@ -27,6 +27,9 @@ constexpr VkFormat kUint = VK_FORMAT_R32_UINT;
 // cores are busy long before), with chunks of at least kMinChunkKeys so the combine stays small.
 constexpr int64_t kTargetGroups = 2048;
 constexpr int64_t kMinChunkKeys = 128;
+// Queries per lane in the forward: they share every rotated key and value, so each fetch and shuffle
+// feeds that many multiply-adds (more live registers, still a net gain on llvmpipe up to head_dim 64).
+constexpr int64_t kQueriesPerLane = 2;
 // Iterations kept free of the loop limit for the kernels' other loops.
 constexpr uint64_t kLoopReserve = 64;
 
@@ -94,14 +97,17 @@ void fused_forward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const Te
   vk::Context& ctx = q.context();
   const AttentionChunking ch = attention_chunking(ctx, s.nq, s.nk, o);
   const int64_t d4 = s.d / 4, qblocks = (s.nq + 7) / 8;
-  const uint64_t groups = uint64_t(qblocks * s.heads * ch.chunks);
+  const int64_t qpl = kQueriesPerLane, qgroups = (qblocks + qpl - 1) / qpl;
+  const uint64_t groups = uint64_t(qgroups * s.heads * ch.chunks);
   const MaskArgs m = mask_args(rec, ctx, mask, s);
   const Tensor part_ml = Tensor::empty(ctx, {ch.chunks, s.heads, s.nq, 2}, DType::f32, "attention_part_ml");
   const Tensor part_acc =
       Tensor::empty(ctx, {ch.chunks, s.heads, s.nq, s.d}, DType::f32, "attention_part_acc");
-  const FusedPush push = fused_push(s, ch, groups);
-  const auto& pipe = group_pipeline(ctx, "attention/forward_chunk",
-                                    vk::SpecConstants().set(1, uint32_t(d4)).set_bool(2, s.masked));
+  FusedPush push = fused_push(s, ch, groups);
+  push.qblocks = uint32_t(qgroups);
+  const auto& pipe =
+      group_pipeline(ctx, "attention/forward_chunk",
+                     vk::SpecConstants().set(1, uint32_t(d4)).set_bool(2, s.masked).set(3, uint32_t(qpl)));
   const double pairs = double(s.nq) * double(s.nk) * double(s.heads);
   // Two products (4 D flops per pair) and the online softmax (about 6 per pair); k and v read once per
   // block of 8 queries.
