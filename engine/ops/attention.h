@@ -12,8 +12,8 @@
 //
 // Two formulations (AttentionKernel):
 //  - fused (flash attention with split keys): never stores the Nq x Nk scores. The keys are cut into
-//    chunks; one 8-lane group per (8 queries, head, chunk) keeps its queries in registers, fetches 8 keys
-//    per step (one per lane, texel fetches) and hands them around the group by constant rotations
+//    chunks; one 8-lane group per (16 queries, head, chunk), 2 queries per lane, fetches 8 keys per step
+//    (one per lane, texel fetches) and hands them around the group by constant rotations
 //    (subgroupShuffle), keeping an online softmax (running max, sum, weighted sum of values) per query.
 //    A second pass combines the chunks' partials in a fixed order. The backward takes delta_i =
 //    rowsum(dout_i * out_i) per (query, head); dq by the same key-chunk gather and a fixed-order sum of

@@ -3,10 +3,10 @@
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
-// Fused attention forward, one chunk of keys: one 8-lane group per (block of 8 queries, head, chunk);
-// group lane l owns query 8·qb + l. Each step the lanes fetch
-// keys j0 + l (k and v rows of the head, texel fetches) and rotate them around the group, so lane l scores
-// key j0 + ((l + r) & 7) at rotation r. The lane keeps the online softmax of its query over the chunk:
+// Fused attention forward, one chunk of keys: one 8-lane group per (block of 8 QPL queries, head,
+// chunk); group lane l owns queries 8 (QPL qb + u) + l. Each step the lanes fetch keys j0 + l (k and v rows
+// of the head, texel fetches) and rotate them around the group, so lane l scores key j0 + ((l + r) & 7) at
+// rotation r against each of its queries. The lane keeps the online softmax of each query over the chunk:
 // running max m, sum l of exp(s - m), acc = sum exp(s - m) v. Writes the partials (m, l) and acc per
 // (chunk, head, query) for combine.comp. Lanes past Nq still fetch keys (their group needs them) but
 // write nothing.
