@@ -50,6 +50,7 @@ const std::vector<Case> kCases = {
     {{9, 301, 1, 16}, false, 40}, {{17, 130, 2, 32}, true, 32}, {{5, 67, 1, 64}, true, 0},
     {{12, 12, 4, 8}, false, 8},  // self-attention shape
     {{3, 5, 2, 4}, true, 0},     // fewer keys than one step of 8
+    {{6, 64, 2, 4}, true, 16},   // whole mask words only
 };
 
 // ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully open, row 2 a single key,
