@@ -27,6 +27,9 @@ constexpr VkFormat kUint = VK_FORMAT_R32_UINT;
 // cores are busy long before), with chunks of at least kMinChunkKeys so the combine stays small.
 constexpr int64_t kTargetGroups = 2048;
 constexpr int64_t kMinChunkKeys = 128;
+// Queries per lane in the forward: they share every rotated key and value, so each fetch and shuffle
+// feeds that many multiply-adds (more live registers, still a net gain on llvmpipe up to head_dim 64).
+constexpr int64_t kQueriesPerLane = 2;
 // Iterations kept free of the loop limit for the kernels' other loops.
 constexpr uint64_t kLoopReserve = 64;
 
@@ -46,8 +49,9 @@ struct DqCombinePush {
   float scale;
 };
 
+// A multiple of every subgroup size the device may use (full subgroups need one of maxSubgroupSize).
 uint32_t fused_local(const vk::DeviceCaps& caps) {
-  return std::max<uint32_t>(64, caps.subgroup_size);
+  return std::max({64u, caps.subgroup_size, caps.max_subgroup_size});
 }
 
 // The 8-lane-group kernels' pipeline: local size a multiple of the subgroup size, full subgroups.
@@ -93,14 +97,17 @@ void fused_forward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const Te
   vk::Context& ctx = q.context();
   const AttentionChunking ch = attention_chunking(ctx, s.nq, s.nk, o);
   const int64_t d4 = s.d / 4, qblocks = (s.nq + 7) / 8;
-  const uint64_t groups = uint64_t(qblocks * s.heads * ch.chunks);
+  const int64_t qpl = kQueriesPerLane, qgroups = (qblocks + qpl - 1) / qpl;
+  const uint64_t groups = uint64_t(qgroups * s.heads * ch.chunks);
   const MaskArgs m = mask_args(rec, ctx, mask, s);
   const Tensor part_ml = Tensor::empty(ctx, {ch.chunks, s.heads, s.nq, 2}, DType::f32, "attention_part_ml");
   const Tensor part_acc =
       Tensor::empty(ctx, {ch.chunks, s.heads, s.nq, s.d}, DType::f32, "attention_part_acc");
-  const FusedPush push = fused_push(s, ch, groups);
-  const auto& pipe = group_pipeline(ctx, "attention/forward_chunk",
-                                    vk::SpecConstants().set(1, uint32_t(d4)).set_bool(2, s.masked));
+  FusedPush push = fused_push(s, ch, groups);
+  push.qblocks = uint32_t(qgroups);
+  const auto& pipe =
+      group_pipeline(ctx, "attention/forward_chunk",
+                     vk::SpecConstants().set(1, uint32_t(d4)).set_bool(2, s.masked).set(3, uint32_t(qpl)));
   const double pairs = double(s.nq) * double(s.nk) * double(s.heads);
   // Two products (4 D flops per pair) and the online softmax (about 6 per pair); k and v read once per
   // block of 8 queries.
@@ -331,8 +338,9 @@ void attention_backward(vk::Recorder& rec, const Tensor& q, const Tensor& k, con
     for (const Tensor* t : {&q, &k, &v, &mask, &out, &lse, &dout})
       if (t->defined()) require_safe_alias(g->tensor, *t, false, what);
   }
-  if (grads.dk.tensor.defined() && grads.dv.tensor.defined())
-    require_safe_alias(grads.dk.tensor, grads.dv.tensor, false, what);
+  for (const auto& [a, b] :
+       {std::pair{&grads.dq, &grads.dk}, std::pair{&grads.dq, &grads.dv}, std::pair{&grads.dk, &grads.dv}})
+    if (a->tensor.defined() && b->tensor.defined()) require_safe_alias(a->tensor, b->tensor, false, what);
   if (!grads.dq.tensor.defined() && !grads.dk.tensor.defined() && !grads.dv.tensor.defined()) return;
   if (use_fused(q.context(), options.kernel, what))
     fused_backward(rec, q, k, v, mask, out, lse, dout, grads, s, options);
