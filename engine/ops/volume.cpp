@@ -97,6 +97,28 @@ void repeat_children(vk::Recorder& rec, const Tensor& parent, const Tensor& chil
                 0, 4.0 * double(parent.numel() + n)});
 }
 
+void repeat_children_backward(vk::Recorder& rec, const Tensor& d_child, const GradOut& d_parent) {
+  require_dtype(d_child, DType::f32, kOp);
+  require_dtype(d_parent.tensor, DType::f32, kOp);
+  const Tensor& dp = d_parent.tensor;
+  require(
+      dp.rank() == 2 && d_child.rank() == 2 && d_child.dim(0) == 8 * dp.dim(0) && d_child.dim(1) == dp.dim(1),
+      kOp,
+      "repeat_children_backward: d_child " + shape_string(d_child.shape()) +
+          " must be (8·M, C) for d_parent " + shape_string(dp.shape()));
+  require(d_child.numel() < (int64_t(1) << 31), kOp,
+          "repeat_children_backward: 2^31 or more elements are not supported");
+  if (dp.numel() == 0) return;
+  struct {
+    uint32_t count, channels, accumulate;
+  } push{uint32_t(dp.numel()), uint32_t(dp.dim(1)), uint32_t(d_parent.accumulate)};
+  rec.dispatch(
+      pipeline(dp.context(), "volume/repeat_children_backward"), {d_child.arg(), dp.arg()}, push,
+      grid_1d(push.count),
+      {"volume_repeat_children_backward", shape_string(d_child.shape()) + "->" + shape_string(dp.shape()), 0,
+       4.0 * double(d_child.numel() + dp.numel())});
+}
+
 VoxelSelection select_voxels(vk::Context& ctx, const VoxelLevel& level, const Tensor& mask) {
   check_coords(level);
   const int64_t n = level.size();

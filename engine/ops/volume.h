@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 
+#include "engine/ops/linear.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {
@@ -55,6 +56,9 @@ VoxelSelection select_voxels(vk::Context& ctx, const VoxelLevel& level, const Te
 
 // child (8M, C) = parent (M, C) row repeated for each of its 8 children (feature inheritance).
 void repeat_children(vk::Recorder& rec, const Tensor& parent, const Tensor& child);
+// Its backward: d_parent (M, C) = the sum of the 8 child rows of d_child (8M, C) per parent, in child
+// order (deterministic), overwritten or accumulated.
+void repeat_children_backward(vk::Recorder& rec, const Tensor& d_child, const GradOut& d_parent);
 
 // Dense (nz, ny, nx) int32 grid of the level (level_dims): the id of the voxel at each cell, -1 where
 // there is none. Coordinates outside the fragment or not multiples of the stride are skipped; duplicate
