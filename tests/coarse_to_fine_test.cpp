@@ -303,7 +303,8 @@ TEST_F(CoarseToFine, RejectsBadArguments) {
   const Fixture f = make_fixture(ctx());
   const nn::LevelNetwork none;
   EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, none), Error);
-  const nn::LevelNetwork zero = [&](vk::Recorder&, size_t, const ops::VoxelLevel& v, const Tensor&) {
+  const nn::LevelNetwork zero = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
+                                    const Tensor&) {
     return nn::LevelOutput{Tensor(), Tensor::empty(ctx(), {v.size() + 1}, DType::f32, "bad_logits")};
   };
   EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero), Error);  // wrong logit count
@@ -314,7 +315,8 @@ TEST_F(CoarseToFine, RejectsBadArguments) {
   opt.caps = {10, 20};
   EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
   // The image-frustum view test needs the image size; PlanarRecon's feature-map test does not.
-  const nn::LevelNetwork keep_none = [&](vk::Recorder&, size_t, const ops::VoxelLevel& v, const Tensor&) {
+  const nn::LevelNetwork keep_none = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
+                                         const Tensor&) {
     return nn::LevelOutput{
         Tensor(), Tensor::from(ctx(), {v.size()}, std::vector<float>(size_t(v.size()), -1.0f), "logits")};
   };

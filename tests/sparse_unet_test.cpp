@@ -343,7 +343,7 @@ TEST_F(SparseUNet, LevelNetworkSortsAndRestoresTheLevelOrder) {
   lo.results = &results;
   const nn::LevelNetwork network = volume_net::make_level_network(ctx(), net, small_grid(), lo);
   vk::Recorder rec(ctx());
-  const nn::LevelOutput out = network(rec, 0, level, Tensor::from(ctx(), {n, 5}, xl, "input"));
+  const nn::LevelOutput out = network(rec, nullptr, 0, level, Tensor::from(ctx(), {n, 5}, xl, "input"));
   rec.submit_and_wait();
   ASSERT_EQ(results.size(), 1u);
 

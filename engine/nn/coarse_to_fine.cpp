@@ -4,10 +4,17 @@
 #include <cstdint>
 #include <string>
 
+#include "engine/nn/functional_backproject.h"
+#include "engine/nn/functional_volume.h"
 #include "engine/ops/level_input.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/vk/context.h"
+
+#if __has_include("engine/nn/functional_rows.h")
+#include "engine/nn/functional_rows.h"
+#define UNIPLANE_HAS_FUNCTIONAL_ROWS 1
+#endif
 
 namespace uniplane::nn {
 
@@ -70,7 +77,8 @@ std::vector<int32_t> random_keep(int64_t n, int64_t keep, uint64_t seed) {
 
 std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::FragmentGrid& grid,
                                                   const std::vector<LevelImages>& images,
-                                                  const LevelNetwork& network, const CoarseToFineOptions& o) {
+                                                  const LevelNetwork& network, const CoarseToFineOptions& o,
+                                                  Tape* tape) {
   ops::require(!o.strides.empty(), kOp, "no levels given");
   ops::require(images.size() == o.strides.size(), kOp,
                std::to_string(images.size()) + " image levels given for " + std::to_string(o.strides.size()) +
@@ -95,11 +103,19 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
         const Tensor& feats = prev.output.features;
         const int64_t m = prev.kept.level.size();
         if (feats.defined() && feats.dim(1) > 0) {
-          const Tensor kept_feats = m > 0
-                                        ? ops::gather_rows(rec, feats, prev.kept.rows)
-                                        : Tensor::empty(ctx, {0, feats.dim(1)}, DType::f32, "kept_features");
-          parent = Tensor::empty(ctx, {8 * m, feats.dim(1)}, DType::f32, "inherited_features");
-          ops::repeat_children(rec, kept_feats, parent);
+          Tensor kept_feats;
+          if (m == 0) {
+            kept_feats = Tensor::empty(ctx, {0, feats.dim(1)}, DType::f32, "kept_features");
+          } else if (tape) {
+#ifdef UNIPLANE_HAS_FUNCTIONAL_ROWS
+            kept_feats = nn::gather_rows(rec, tape, feats, prev.kept.rows);
+#else
+            throw Error("coarse to fine: a tape through the inherited features needs nn::gather_rows");
+#endif
+          } else {
+            kept_feats = ops::gather_rows(rec, feats, prev.kept.rows);
+          }
+          parent = nn::repeat_children(rec, tape, kept_feats);
         }
       }
       ops::FragmentGrid sample_grid = grid;
@@ -114,21 +130,24 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
                                                 im.image_width, im.image_height);
       }
       level.backprojected =
-          ops::backproject(rec, sample_grid, level.voxels, images[l].features, images[l].views, bopt);
-      level.input = ops::level_input(rec, parent, level.backprojected);
+          nn::backproject(rec, tape, sample_grid, level.voxels, images[l].features, images[l].views, bopt);
+      level.input = nn::level_input(rec, tape, parent, level.backprojected);
       rec.submit_and_wait();
     }
     Tensor mask;
     {
       vk::Recorder rec(ctx);
-      level.output = network(rec, l, level.voxels, level.input);
+      level.output = network(rec, tape, l, level.voxels, level.input);
       ops::require(level.output.logits.defined() && level.output.logits.shape() == Shape{level.voxels.size()},
                    kOp, "the network's logits must be (N) for level " + std::to_string(l));
       ops::require(!level.output.features.defined() || (level.output.features.rank() == 2 &&
                                                         level.output.features.dim(0) == level.voxels.size()),
                    kOp, "the network's features must be (N, F) for level " + std::to_string(l));
-      mask =
-          ops::keep_mask(rec, level.output.logits, level.backprojected.count, o.logit_threshold, o.min_views);
+      const Tensor& keep_logits =
+          level.output.keep_logits.defined() ? level.output.keep_logits : level.output.logits;
+      ops::require(keep_logits.shape() == Shape{level.voxels.size()}, kOp,
+                   "the network's keep logits must be (N) for level " + std::to_string(l));
+      mask = ops::keep_mask(rec, keep_logits, level.backprojected.count, o.logit_threshold, o.min_views);
       rec.submit_and_wait();
     }
     const ops::VoxelSelection by_rule = ops::select_voxels(ctx, level.voxels, mask);
@@ -184,7 +203,7 @@ Tensor OracleOccupancy::logits(vk::Context& ctx, const ops::VoxelLevel& level) c
 }
 
 LevelNetwork OracleOccupancy::network(vk::Context& ctx) const {
-  return [this, &ctx](vk::Recorder&, size_t, const ops::VoxelLevel& voxels, const Tensor& input) {
+  return [this, &ctx](vk::Recorder&, Tape*, size_t, const ops::VoxelLevel& voxels, const Tensor& input) {
     return LevelOutput{input, logits(ctx, voxels)};
   };
 }

@@ -7,12 +7,19 @@
 //
 // The network is a parameter (LevelNetwork), so the pass runs before the 3D network exists: the oracle
 // of OracleOccupancy answers +1 / -1 from the TSDF occupancy ground truth (engine/ops/tsdf_occupancy.h).
+//
+// With a tape (run_coarse_to_fine's `tape`, null = no gradients, nothing extra recorded) every step that
+// carries gradient is recorded: the gather of the kept parents' features and their repetition to the
+// children, the back-projection (to the feature maps of LevelImages, when the tape tracks them or they
+// come from a recorded op such as the backbone), the level input, and whatever the LevelNetwork records
+// with the tape it is handed. The keep rule, the split and the caps carry none (they choose voxels).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <vector>
 
+#include "engine/nn/tape.h"
 #include "engine/ops/backproject.h"
 #include "engine/ops/tsdf_occupancy.h"
 #include "engine/ops/volume.h"
@@ -61,15 +68,18 @@ inline std::vector<int64_t> training_caps() {
 }
 
 // What the network gives for a level's voxels: features (N, F) f32 inherited by the children of kept
-// voxels, logits (N) f32.
+// voxels, logits (N) f32. keep_logits, when defined ((N) f32), replaces `logits` in the keep rule only: a
+// keep decided by something other than the network (the occupancy ground truth during training, so the
+// voxel sets do not depend on the parameters), while `logits` stays the network's for the loss.
 struct LevelOutput {
   Tensor features;
   Tensor logits;
+  Tensor keep_logits;
 };
 // Called with the level index, the level's voxels and their input (N, Cin), both ready (their work
-// submitted and finished); records into `rec`.
-using LevelNetwork = std::function<LevelOutput(vk::Recorder& rec, size_t level, const ops::VoxelLevel& voxels,
-                                               const Tensor& input)>;
+// submitted and finished); records into `rec`, and onto `tape` when it is not null (the pass's tape).
+using LevelNetwork = std::function<LevelOutput(vk::Recorder& rec, Tape* tape, size_t level,
+                                               const ops::VoxelLevel& voxels, const Tensor& input)>;
 
 struct CoarseToFineLevel {
   ops::VoxelLevel voxels;  // this level's voxels (the dense grid, or the children of the level before)
@@ -81,11 +91,13 @@ struct CoarseToFineLevel {
 };
 
 // Runs every level; submits and waits (the kept counts size the next level). images.size() must equal
-// options.strides.size().
+// options.strides.size(). With a tape, records the backward of every level (see the top of this file);
+// the tape's backward then runs in a recorder of the caller's, after this returns.
 std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::FragmentGrid& grid,
                                                   const std::vector<LevelImages>& images,
                                                   const LevelNetwork& network,
-                                                  const CoarseToFineOptions& options = {});
+                                                  const CoarseToFineOptions& options = {},
+                                                  Tape* tape = nullptr);
 
 // The seeded random keep of a cap: `keep` of the indices [0, n) in increasing order (all of them when
 // keep >= n). Deterministic for (n, keep, seed) on every platform (SplitMix64, partial Fisher-Yates).

@@ -11,6 +11,11 @@
 #include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
 
+#if __has_include("engine/nn/functional_rows.h")
+#include "engine/nn/functional_rows.h"
+#define UNIPLANE_HAS_FUNCTIONAL_ROWS 1
+#endif
+
 namespace uniplane::volume_net {
 
 namespace {
@@ -195,11 +200,25 @@ LevelResult SparseVoxelNet::forward(vk::Recorder& rec, nn::Tape* tape, ops::Kern
   return r;
 }
 
+namespace {
+
+// rows of src (a permutation here: distinct rows), on the tape when there is one.
+Tensor gather(vk::Recorder& rec, nn::Tape* tape, const Tensor& src, const Tensor& rows) {
+  if (!tape) return ops::gather_rows(rec, src, rows);
+#ifdef UNIPLANE_HAS_FUNCTIONAL_ROWS
+  return nn::gather_rows(rec, tape, src, rows);
+#else
+  throw Error("sparse U-Net level network: a tape needs nn::gather_rows");
+#endif
+}
+
+}  // namespace
+
 nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
                                     const ops::FragmentGrid& grid, const LevelNetworkOptions& o) {
   if (o.count_flops && !o.separate_submissions)
     throw Error("sparse U-Net level network: count_flops needs separate_submissions");
-  return [&ctx, &net, grid, o](vk::Recorder& rec, size_t level, const ops::VoxelLevel& voxels,
+  return [&ctx, &net, grid, o](vk::Recorder& rec, nn::Tape* tape, size_t level, const ops::VoxelLevel& voxels,
                                const Tensor& input) {
     if (level >= net.levels())
       throw Error("sparse U-Net level network: level " + std::to_string(level) + " of a " +
@@ -235,24 +254,23 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
     const UNetMaps maps =
         stage_run(stage.maps_ms, [&](vk::Recorder& r) { return net.build_maps(r, cache, grid, sorted.set); });
     const Tensor features = stage_run(stage.unet_ms, [&](vk::Recorder& r) {
-      return net.unet(level).forward(r, nullptr, maps, ops::gather_rows(r, input, sorted.first));
+      return net.unet(level).forward(r, tape, maps, gather(r, tape, input, sorted.first));
     });
     LevelHeads heads =
-        stage_run(stage.heads_ms, [&](vk::Recorder& r) { return net.heads(r, nullptr, level, features); });
+        stage_run(stage.heads_ms, [&](vk::Recorder& r) { return net.heads(r, tape, level, features); });
     if (o.count_flops) {
       stage.unet_flops = net.unet(level).forward_flops(maps);
       stage.heads_flops = net.heads_flops(level, n);
     }
     // Back to the level's order.
     LevelResult result;
-    result.features = ops::gather_rows(rec, features, sorted.inverse);
-    result.heads.occupancy =
-        ops::gather_rows(rec, heads.occupancy.reshape({n, 1}), sorted.inverse).reshape({n});
+    result.features = gather(rec, tape, features, sorted.inverse);
+    result.heads.occupancy = gather(rec, tape, heads.occupancy.reshape({n, 1}), sorted.inverse).reshape({n});
     for (auto [from, to] : {std::pair{&heads.normal, &result.heads.normal},
                             {&heads.offset, &result.heads.offset},
                             {&heads.center, &result.heads.center},
                             {&heads.embedding, &result.heads.embedding}})
-      if (from->defined()) *to = ops::gather_rows(rec, *from, sorted.inverse);
+      if (from->defined()) *to = gather(rec, tape, *from, sorted.inverse);
     if (o.stages) o.stages->push_back(stage);
     if (o.results) o.results->push_back(result);
     return nn::LevelOutput{result.features, result.heads.occupancy};
