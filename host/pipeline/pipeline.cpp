@@ -1,0 +1,160 @@
+#include "host/pipeline/pipeline.h"
+
+#include <chrono>
+#include <memory>
+
+#include "engine/vk/error.h"
+#include "engine/vk/recorder.h"
+#include "host/fragments/backproject_view.h"
+
+namespace uniplane::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count() * 1e3;
+}
+
+void check_inputs(const PipelineModel& model, const FragmentInputs& in) {
+  const auto& bc = model.config().backbone;
+  const Shape want{int64_t(in.views.size()), bc.height, bc.width, 3};
+  if (in.views.empty() || !in.images.defined() || in.images.shape() != want)
+    throw Error("run_fragment: the images must be (V, " + std::to_string(bc.height) + ", " +
+                std::to_string(bc.width) + ", 3) for " + std::to_string(in.views.size()) +
+                " views (the backbone's input size), got " +
+                (in.images.defined() ? shape_string(in.images.shape()) : std::string("none")));
+  for (const host::CameraView& v : in.views)
+    if (v.width != bc.width || v.height != bc.height)
+      throw Error("run_fragment: every view's K must be for the " + std::to_string(bc.width) + "x" +
+                  std::to_string(bc.height) + " images, got a " + std::to_string(v.width) + "x" +
+                  std::to_string(v.height) + " view");
+  for (int a = 0; a < 3; ++a)
+    if (in.grid.dims[size_t(a)] <= 0 ||
+        in.grid.dims[size_t(a)] % model.config().coarse_to_fine.strides[0] != 0)
+      throw Error("run_fragment: the fragment grid's dims must be positive multiples of the coarsest stride");
+}
+
+// An (0, cols) tensor for a head of an empty finest level.
+Tensor empty_rows(vk::Context& ctx, int64_t cols, const char* name) {
+  return Tensor::empty(ctx, {0, cols}, DType::f32, name);
+}
+
+}  // namespace
+
+ScenePlan plan_scene(const std::string& dir, const host::SceneReadOptions& read,
+                     const host::FragmentConfig& fragments) {
+  ScenePlan s;
+  s.scene = host::read_scene(dir, read);
+  s.plan = host::plan_fragments(host::camera_views(s.scene), fragments);
+  return s;
+}
+
+std::vector<nn::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse, const Tensor& mid,
+                                          const Tensor& fine) {
+  std::vector<nn::LevelImages> images;
+  const std::pair<const Tensor*, double> maps[3] = {{&coarse, 16.0}, {&mid, 8.0}, {&fine, 4.0}};
+  for (const auto& [map, factor] : maps) {
+    nn::LevelImages li;
+    li.features = *map;
+    li.image_width = in.views.front().width;
+    li.image_height = in.views.front().height;
+    for (const host::CameraView& v : in.views)
+      li.views.push_back(host::backproject_view(v.K, v.pose, factor));
+    images.push_back(std::move(li));
+  }
+  return images;
+}
+
+std::vector<nn::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
+                                                   const FragmentInputs& in, nn::Tape* tape) {
+  const backbone::FpnOutputs maps = model.backbone().forward(rec, in.images, tape);
+  return level_images(in, maps.coarse, maps.mid, maps.fine);
+}
+
+FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in,
+                           const std::vector<nn::LevelImages>& images, const RunOptions& o, nn::Tape* tape) {
+  const volume_net::SparseVoxelNet& net = model.volume();
+  std::vector<volume_net::LevelResult> results;
+  std::vector<volume_net::LevelNetworkStage> stages;
+  volume_net::LevelNetworkOptions lo;
+  lo.separate_submissions = o.timings != nullptr;
+  lo.count_flops = o.timings != nullptr && o.count_flops;
+  lo.stages = &stages;
+  lo.results = &results;
+  const nn::LevelNetwork unet = volume_net::make_level_network(ctx, net, in.grid, lo);
+
+  // The keep rule's logits: the network's, or the occupancy ground truth's.
+  std::unique_ptr<nn::OracleOccupancy> truth;
+  if (o.keep_by_truth) {
+    if (in.occupancy.empty()) throw Error("run_fragment: keep_by_truth needs FragmentInputs::occupancy");
+    truth = std::make_unique<nn::OracleOccupancy>(in.grid, in.occupancy);
+  }
+  std::vector<double> input_ms;
+  auto mark = Clock::now();
+  const nn::LevelNetwork network = [&](vk::Recorder& rec, nn::Tape* t, size_t level, const ops::VoxelLevel& v,
+                                       const Tensor& input) {
+    input_ms.push_back(ms_since(mark));
+    nn::LevelOutput y = unet(rec, t, level, v, input);
+    if (truth) y.keep_logits = truth->logits(ctx, v);
+    mark = Clock::now();
+    return y;
+  };
+
+  nn::CoarseToFineOptions c2f = model.config().coarse_to_fine;
+  c2f.caps = o.mode == PipelineMode::train ? (o.caps.empty() ? nn::training_caps() : o.caps)
+                                           : std::vector<int64_t>{};
+  c2f.seed = o.seed;
+  mark = Clock::now();
+  FragmentOutputs out;
+  out.levels = nn::run_coarse_to_fine(ctx, in.grid, images, network, c2f, tape);
+
+  const volume_net::LevelResult& finest = results.back();
+  out.coords = out.levels.back().voxels.coords;
+  out.features = finest.features;
+  out.occupancy = finest.heads.occupancy;
+  const int64_t cxi = net.config().embedding_channels;
+  out.normal = finest.heads.normal.defined() ? finest.heads.normal : empty_rows(ctx, 3, "normal");
+  out.offset = finest.heads.offset.defined() ? finest.heads.offset : empty_rows(ctx, 1, "offset");
+  out.center = finest.heads.center.defined() ? finest.heads.center : empty_rows(ctx, 3, "center");
+  out.embedding =
+      finest.heads.embedding.defined() ? finest.heads.embedding : empty_rows(ctx, cxi, "embedding");
+  if (o.timings) {
+    o.timings->level_input_ms = input_ms;
+    o.timings->levels = stages;
+  }
+  return out;
+}
+
+FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const FragmentInputs& in,
+                             const RunOptions& o, nn::Tape* tape) {
+  check_inputs(model, in);
+  if (tape && o.mode != PipelineMode::train)
+    throw Error(
+        "run_fragment: a tape needs train mode (the eval backbone folds its norms and has no backward)");
+  model.train(o.mode == PipelineMode::train);
+  const auto t0 = Clock::now();
+
+  // 1. Backbone: the three feature maps of every keyframe, as level images with their cameras.
+  std::vector<nn::LevelImages> images;
+  {
+    vk::Recorder rec(ctx);
+    images = backbone_level_images(rec, model, in, tape);
+    rec.submit_and_wait();
+  }
+  if (o.timings) o.timings->backbone_ms = ms_since(t0);
+
+  // 2. Coarse to fine: back-projection, sparse U-Net and occupancy per level, the keep rule, the
+  //    finest level's plane heads and embeddings.
+  FragmentOutputs out = run_volume(ctx, model, in, images, o, tape);
+
+  // 3. Plane decoder (not part of this module yet): the lead plugs it in here, taking out.embedding
+  //    (keys), out.coords (positions) and out.occupancy (the key mask), with the same tape, and adding
+  //    its queries' outputs to FragmentOutputs.
+
+  if (o.timings) o.timings->total_ms = ms_since(t0);
+  return out;
+}
+
+}  // namespace uniplane::pipeline

@@ -1,0 +1,88 @@
+#include "host/pipeline/pipeline_model.h"
+
+#include "engine/vk/error.h"
+
+namespace uniplane::pipeline {
+
+std::vector<int64_t> level_input_channels(const backbone::MnasFpnConfig& backbone,
+                                          const volume_net::SparseUNetConfig& volume) {
+  const auto d = backbone.depths();
+  const int64_t maps[3] = {d[4], d[3], d[2]};  // channels of the 1/16, 1/8, 1/4 maps
+  std::vector<int64_t> in;
+  for (size_t l = 0; l < volume.levels() && l < 3; ++l)
+    in.push_back((l == 0 ? 0 : volume.level_widths(l - 1)[4]) + 2 * maps[l] + 2);
+  return in;
+}
+
+void PipelineConfig::validate(const std::string& source) const {
+  backbone.validate(source + " backbone");
+  volume.validate(source + " volume");
+  if (volume.levels() != 3 || coarse_to_fine.strides.size() != 3)
+    throw Error(source + ": the pipeline has three levels (backbone maps at 1/16, 1/8, 1/4); the U-Net has " +
+                std::to_string(volume.levels()) + " and the strides " +
+                std::to_string(coarse_to_fine.strides.size()));
+  if (backbone.width % 16 != 0 || backbone.height % 16 != 0)
+    throw Error(source + ": the backbone's input size must be a multiple of 16, got " +
+                std::to_string(backbone.width) + "x" + std::to_string(backbone.height));
+  const auto want = level_input_channels(backbone, volume);
+  if (volume.input_channels != want) {
+    std::string w;
+    for (int64_t c : want) w += (w.empty() ? "" : ", ") + std::to_string(c);
+    throw Error(source + ": the U-Net's input_channels must be [" + w +
+                "] behind this backbone (2·C + 2 at level 0, c4 of the level before + 2·C + 2 after)");
+  }
+}
+
+nlohmann::json PipelineConfig::to_json() const {
+  return {{"backbone", backbone.to_json()}, {"volume", volume.to_json()}};
+}
+
+PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw Error(source + ": the pipeline config must be a JSON object");
+  PipelineConfig c;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "backbone")
+      c.backbone = backbone::MnasFpnConfig::from_json(value, source + " backbone");
+    else if (key == "volume")
+      c.volume = volume_net::SparseUNetConfig::from_json(value, source + " volume");
+    else
+      throw Error(source + ": unknown field \"" + key + "\" (backbone, volume)");
+  }
+  c.validate(source);
+  return c;
+}
+
+PipelineConfig PipelineConfig::preset(const std::string& name) {
+  PipelineConfig c;
+  if (name == "small") {
+    c.backbone = backbone::MnasFpnConfig::small();
+    c.volume = volume_net::SparseUNetConfig::paper();
+  } else if (name == "tiny") {
+    c.backbone = backbone::MnasFpnConfig{0.25, 48, 64};
+    c.volume = volume_net::SparseUNetConfig::tiny();
+  } else {
+    throw Error("pipeline config: unknown preset '" + name + "' (choose small or tiny)");
+  }
+  c.volume.input_channels = level_input_channels(c.backbone, c.volume);
+  c.validate("pipeline preset " + name);
+  return c;
+}
+
+PipelineModel::PipelineModel(const PipelineConfig& config) : config_(config) {
+  config_.validate("pipeline model");
+  backbone_ = &add_module<backbone::MnasFpn>("backbone2d", config_.backbone);
+  volume_ = &add_module<volume_net::SparseVoxelNet>("fragment_net", config_.volume);
+}
+
+nn::CheckpointInfo PipelineModel::load(const std::string& path) {
+  return nn::load_checkpoint(path, arena(), nullptr);
+}
+
+void PipelineModel::save(const std::string& path, uint64_t step) const {
+  nn::CheckpointInfo info;
+  info.step = int64_t(step);
+  info.config = config_.to_json();
+  nn::save_checkpoint(path, arena(), nullptr, info);
+}
+
+}  // namespace uniplane::pipeline

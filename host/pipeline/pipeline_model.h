@@ -1,0 +1,61 @@
+// The learned part of the fragment pipeline (pipeline.h): PlanarRecon's 2D backbone (host/backbone
+// MnasFpn) and the per-level sparse U-Net with its heads (host/volume_net SparseVoxelNet), in one module
+// tree so one arena, one tape and one safetensors checkpoint cover both. Parameter names: the backbone's
+// under "backbone2d." (PlanarRecon's state-dict prefix), the 3D network's under "fragment_net."
+// ("fragment_net.sp_convs.<l>...", "fragment_net.occ_preds.<l>...", "fragment_net.normal_pred..."; the
+// plane decoder, once plugged in, adds its own child).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/nn/checkpoint.h"
+#include "engine/nn/coarse_to_fine.h"
+#include "engine/nn/module.h"
+#include "host/backbone/mnasnet_fpn.h"
+#include "host/volume_net/sparse_unet.h"
+
+namespace uniplane::pipeline {
+
+struct PipelineConfig {
+  backbone::MnasFpnConfig backbone = backbone::MnasFpnConfig::small();
+  volume_net::SparseUNetConfig volume = volume_net::SparseUNetConfig::paper();
+  // Strides, keep threshold, min views, sampling conventions. caps and seed are set per run (pipeline.h
+  // RunOptions), so those two fields are ignored here.
+  nn::CoarseToFineOptions coarse_to_fine;
+
+  // The U-Net's level inputs follow from the backbone (2·C + 2 at level 0, c4(l−1) + 2·C + 2 after);
+  // throws Error when volume.input_channels disagree, or the levels and strides do not match.
+  void validate(const std::string& source) const;
+  // {"backbone": {...}, "volume": {...}}; the coarse-to-fine options are the defaults.
+  nlohmann::json to_json() const;
+  static PipelineConfig from_json(const nlohmann::json& j, const std::string& source);
+  // "small": the small backbone (320x240) with the paper U-Net; "tiny": a 64x48 backbone with the tiny
+  // U-Net (its input channels derived), for tests.
+  static PipelineConfig preset(const std::string& name);
+};
+
+// The level-input channels the U-Net needs behind this backbone (see PipelineConfig::validate).
+std::vector<int64_t> level_input_channels(const backbone::MnasFpnConfig& backbone,
+                                          const volume_net::SparseUNetConfig& volume);
+
+class PipelineModel : public nn::Module {
+ public:
+  explicit PipelineModel(const PipelineConfig& config);  // validates; call materialize() before use
+
+  const PipelineConfig& config() const { return config_; }
+  const backbone::MnasFpn& backbone() const { return *backbone_; }
+  const volume_net::SparseVoxelNet& volume() const { return *volume_; }
+
+  // Parameters and buffers (backbone running statistics) from / to a safetensors checkpoint
+  // (engine/nn/checkpoint.h; the config goes in the metadata). The model must be materialised.
+  nn::CheckpointInfo load(const std::string& path);
+  void save(const std::string& path, uint64_t step = 0) const;
+
+ private:
+  PipelineConfig config_;
+  backbone::MnasFpn* backbone_;
+  volume_net::SparseVoxelNet* volume_;
+};
+
+}  // namespace uniplane::pipeline

@@ -1,0 +1,221 @@
+// The fragment pipeline (host/pipeline) end to end:
+//  - on a tiny rendered fragment (3 views at 64x48, the `tiny` preset: MnasNet alpha 0.25 + the tiny
+//    U-Net, a 24³ fragment at 16 cm) in train mode with a tape, keep by the occupancy ground truth and
+//    small seeded caps (so the voxel sets cannot change when a parameter moves): a scalar loss of every
+//    output (BCE of each level's occupancy logits, MSE of the finest heads and embeddings) gives a
+//    non-zero gradient to at least one parameter of every module (the backbone, each U-Net level, each
+//    occupancy head, the normal / offset / centre heads, the embedding), and for a sample of parameters
+//    (the largest-gradient element of the largest-gradient tensors of each module) the gradient matches
+//    central differences of the forward without tape (h = 1e-2; float forward through ~40 layers, so the
+//    tolerance is 5e-2 |g| + 2e-3 · max|g| over the sample);
+//  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <string>
+
+#include "engine/nn/functional.h"
+#include "engine/vk/recorder.h"
+#include "host/pipeline/pipeline.h"
+#include "host/pipeline/synth_fragment.h"
+#include "tests/support/test_device.h"
+
+namespace uniplane {
+namespace {
+
+class Pipeline : public test::VkTest {};
+
+// The module a parameter belongs to, for the "every module gets a gradient" check.
+std::string module_of(const std::string& name) {
+  if (name.rfind("backbone2d.", 0) == 0) return "backbone2d";
+  for (const char* prefix : {"fragment_net.sp_convs.", "fragment_net.occ_preds."})
+    if (name.rfind(prefix, 0) == 0) {
+      const size_t n = std::string(prefix).size();
+      return name.substr(0, name.find('.', n));
+    }
+  return name.substr(0, name.find('.', std::string("fragment_net.").size()));
+}
+
+struct Targets {
+  std::vector<Tensor> occupancy;  // per level, (N) 0/1
+  Tensor normal, offset, center, embedding;
+};
+
+Targets make_targets(vk::Context& ctx, const pipeline::FragmentOutputs& y) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1, 1);
+  const auto random = [&](const Tensor& like) {
+    std::vector<float> v(size_t(like.numel()));
+    for (float& x : v) x = u(rng);
+    return Tensor::from(ctx, like.shape(), v, "target");
+  };
+  Targets t;
+  for (const auto& level : y.levels) {
+    std::vector<float> v(size_t(level.voxels.size()));
+    for (float& x : v) x = u(rng) > 0 ? 1.0f : 0.0f;
+    t.occupancy.push_back(Tensor::from(ctx, {level.voxels.size()}, v, "occupancy_target"));
+  }
+  t.normal = random(y.normal);
+  t.offset = random(y.offset);
+  t.center = random(y.center);
+  t.embedding = random(y.embedding);
+  return t;
+}
+
+Tensor loss_of(vk::Recorder& rec, nn::Tape* tape, const pipeline::FragmentOutputs& y, const Targets& t) {
+  Tensor loss = nn::mse_loss(rec, tape, y.normal, t.normal);
+  loss = nn::weighted_sum(rec, tape, loss, 1.0f, nn::mse_loss(rec, tape, y.offset, t.offset), 1.0f);
+  loss = nn::weighted_sum(rec, tape, loss, 1.0f, nn::mse_loss(rec, tape, y.center, t.center), 1.0f);
+  loss = nn::weighted_sum(rec, tape, loss, 1.0f, nn::mse_loss(rec, tape, y.embedding, t.embedding), 1.0f);
+  for (size_t l = 0; l < y.levels.size(); ++l)
+    loss = nn::weighted_sum(rec, tape, loss, 1.0f,
+                            nn::bce_with_logits_loss(rec, tape, y.levels[l].output.logits, t.occupancy[l]),
+                            1.0f);
+  return loss;
+}
+
+TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
+  pipeline::SynthFragmentOptions so;
+  so.views = 3;
+  so.width = 64;
+  so.height = 48;
+  so.volume_voxels = {24, 24, 24};
+  so.voxel_size_m = 0.16;
+  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
+  pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
+  model.materialize(ctx(), 7);
+  pipeline::RunOptions ro;
+  ro.mode = pipeline::PipelineMode::train;
+  ro.caps = {40, 96, 160};
+  ro.seed = 5;
+  ro.keep_by_truth = true;
+
+  nn::Tape tape(ctx());
+  tape.track(model.arena());
+  const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);
+  for (const auto& level : y.levels) ASSERT_GT(level.kept.level.size(), 0) << "every level must keep voxels";
+  ASSERT_GT(y.coords.dim(0), 0);
+  const Targets targets = make_targets(ctx(), y);
+  float loss0 = 0;
+  {
+    vk::Recorder rec(ctx());
+    model.zero_grad(rec);
+    const Tensor loss = loss_of(rec, &tape, y, targets);
+    tape.backward(rec, loss);
+    rec.submit_and_wait();
+    loss0 = loss.download<float>()[0];
+  }
+  ASSERT_TRUE(std::isfinite(loss0));
+
+  // (a) Every module: some parameter with a non-zero gradient; remember the tensors by |g|.
+  struct Sample {
+    nn::Parameter* p;
+    size_t index;
+    double grad;
+  };
+  std::map<std::string, std::vector<Sample>> by_module;
+  for (nn::Parameter* p : model.parameters()) {
+    const auto g = p->grad.download<float>();
+    size_t arg = 0;
+    for (size_t i = 0; i < g.size(); ++i)
+      if (std::abs(g[i]) > std::abs(g[arg])) arg = i;
+    by_module[module_of(p->name)].push_back({p, arg, g.empty() ? 0.0 : double(g[arg])});
+  }
+  const std::vector<std::string> expected = {"backbone2d",
+                                             "fragment_net.sp_convs.0",
+                                             "fragment_net.sp_convs.1",
+                                             "fragment_net.sp_convs.2",
+                                             "fragment_net.occ_preds.0",
+                                             "fragment_net.occ_preds.1",
+                                             "fragment_net.occ_preds.2",
+                                             "fragment_net.normal_pred",
+                                             "fragment_net.offset_pred",
+                                             "fragment_net.center_pred",
+                                             "fragment_net.embedding_pred"};
+  EXPECT_EQ(by_module.size(), expected.size());
+  std::vector<Sample> sample;
+  for (const std::string& m : expected) {
+    SCOPED_TRACE(m);
+    auto it = by_module.find(m);
+    ASSERT_NE(it, by_module.end());
+    auto& list = it->second;
+    std::sort(list.begin(), list.end(),
+              [](const Sample& a, const Sample& b) { return std::abs(a.grad) > std::abs(b.grad); });
+    EXPECT_GT(std::abs(list.front().grad), 0.0) << "no gradient reaches " << m;
+    const size_t take = (m == "backbone2d" || m.find("sp_convs") != std::string::npos) ? 2 : 1;
+    for (size_t i = 0; i < take && i < list.size(); ++i) sample.push_back(list[i]);
+  }
+
+  // (b) Central differences of the forward without tape.
+  const auto loss_without_tape = [&] {
+    model.arena().touch();
+    const pipeline::FragmentOutputs z = pipeline::run_fragment(ctx(), model, in, ro);
+    vk::Recorder rec(ctx());
+    const Tensor loss = loss_of(rec, nullptr, z, targets);
+    rec.submit_and_wait();
+    return double(loss.download<float>()[0]);
+  };
+  EXPECT_NEAR(loss_without_tape(), loss0, 1e-5 * std::abs(loss0)) << "the forward must be repeatable";
+  double max_g = 0;
+  for (const Sample& s : sample) max_g = std::max(max_g, std::abs(s.grad));
+  const double h = 1e-2;
+  for (const Sample& s : sample) {
+    SCOPED_TRACE(s.p->name + "[" + std::to_string(s.index) + "]");
+    std::vector<float> v = s.p->value.download<float>();
+    const float keep = v[s.index];
+    v[s.index] = keep + float(h);
+    s.p->value.upload(v);
+    const double lp = loss_without_tape();
+    v[s.index] = keep - float(h);
+    s.p->value.upload(v);
+    const double lm = loss_without_tape();
+    v[s.index] = keep;
+    s.p->value.upload(v);
+    const double fd = (lp - lm) / (2 * h);
+    EXPECT_NEAR(s.grad, fd, 5e-2 * std::abs(fd) + 2e-3 * max_g);
+  }
+}
+
+TEST_F(Pipeline, RealSceneFirstFragmentRunsTheEvalForward) {
+  host::FragmentConfig fc;
+  fc.volume_voxels = {24, 24, 24};
+  fc.voxel_size_m = 0.16;
+  fc.keep_partial_tail = true;  // the 50-frame sample has 3 keyframes: one partial fragment
+  const pipeline::ScenePlan s =
+      pipeline::plan_scene(std::string(UNIPLANE_SHARED_DATA_DIR) + "/7scenes-redkitchen-50", {}, fc);
+  ASSERT_FALSE(s.plan.fragments.empty());
+  pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
+  model.materialize(ctx(), 3);
+  const auto& bc = model.config().backbone;
+  const pipeline::FragmentInputs in = pipeline::scene_fragment_inputs(
+      ctx(), s.scene, s.plan.fragments.front(), int(bc.width), int(bc.height));
+  EXPECT_EQ(in.images.shape(), (Shape{int64_t(s.plan.fragments.front().frames.size()), 48, 64, 3}));
+  // Normalised: an ImageNet-normalised photo has values of both signs, within a few units.
+  const auto px = in.images.download<float>();
+  EXPECT_LT(*std::min_element(px.begin(), px.end()), 0.0f);
+  EXPECT_GT(*std::max_element(px.begin(), px.end()), 0.0f);
+  EXPECT_LT(*std::max_element(px.begin(), px.end()), 3.0f);
+  const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in);
+  ASSERT_EQ(y.levels.size(), 3u);
+  EXPECT_EQ(y.levels[0].voxels.size(), 6 * 6 * 6);
+  const int64_t n = y.levels.back().voxels.size();
+  EXPECT_EQ(y.coords.dim(0), n);
+  EXPECT_EQ(y.occupancy.shape(), (Shape{n}));
+  EXPECT_EQ(y.normal.shape(), (Shape{n, 3}));
+  EXPECT_EQ(y.offset.shape(), (Shape{n, 1}));
+  EXPECT_EQ(y.center.shape(), (Shape{n, 3}));
+  EXPECT_EQ(y.embedding.shape(), (Shape{n, model.config().volume.embedding_channels}));
+  for (float v : y.embedding.download<float>()) ASSERT_TRUE(std::isfinite(v));
+  // A tape needs train mode; images of the wrong size are refused.
+  nn::Tape tape(ctx());
+  EXPECT_THROW(pipeline::run_fragment(ctx(), model, in, {}, &tape), Error);
+  pipeline::FragmentInputs wrong = in;
+  wrong.images = Tensor::empty(ctx(), {1, 48, 64, 3}, DType::f32, "wrong");
+  EXPECT_THROW(pipeline::run_fragment(ctx(), model, wrong), Error);
+}
+
+}  // namespace
+}  // namespace uniplane
