@@ -6,8 +6,10 @@
 //    non-zero gradient to at least one parameter of every module (the backbone, each U-Net level, each
 //    occupancy head, the normal / offset / centre heads, the embedding), and for a sample of parameters
 //    (the largest-gradient element of the largest-gradient tensors of each module) the gradient matches
-//    central differences of the forward without tape (h = 1e-2; float forward through ~40 layers, so the
-//    tolerance is 5e-2 |g| + 2e-3 · max|g| over the sample);
+//    central differences of the forward without tape. h = 3e-4: the network is piecewise smooth (ReLUs),
+//    and a backbone weight moves every pixel of its channel, so a larger h crosses many kinks (at h = 1e-2
+//    the backbone's differences are 10-30 % off, at 3e-4 and 1e-4 they agree with the tape to ~2 %); the
+//    float loss's rounding then gives the tolerance 3e-2 |g| + 5e-4 · loss;
 //  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error.
 #include <gtest/gtest.h>
 
@@ -159,9 +161,7 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
     return double(loss.download<float>()[0]);
   };
   EXPECT_NEAR(loss_without_tape(), loss0, 1e-5 * std::abs(loss0)) << "the forward must be repeatable";
-  double max_g = 0;
-  for (const Sample& s : sample) max_g = std::max(max_g, std::abs(s.grad));
-  const double h = 1e-2;
+  const double h = 3e-4;
   for (const Sample& s : sample) {
     SCOPED_TRACE(s.p->name + "[" + std::to_string(s.index) + "]");
     std::vector<float> v = s.p->value.download<float>();
@@ -175,7 +175,7 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
     v[s.index] = keep;
     s.p->value.upload(v);
     const double fd = (lp - lm) / (2 * h);
-    EXPECT_NEAR(s.grad, fd, 5e-2 * std::abs(fd) + 2e-3 * max_g);
+    EXPECT_NEAR(s.grad, fd, 3e-2 * std::abs(s.grad) + 5e-4 * double(loss0));
   }
 }
 

@@ -5,16 +5,12 @@
 #include <string>
 
 #include "engine/nn/functional_backproject.h"
+#include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_volume.h"
 #include "engine/ops/level_input.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/vk/context.h"
-
-#if __has_include("engine/nn/functional_rows.h")
-#include "engine/nn/functional_rows.h"
-#define UNIPLANE_HAS_FUNCTIONAL_ROWS 1
-#endif
 
 namespace uniplane::nn {
 
@@ -103,18 +99,9 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
         const Tensor& feats = prev.output.features;
         const int64_t m = prev.kept.level.size();
         if (feats.defined() && feats.dim(1) > 0) {
-          Tensor kept_feats;
-          if (m == 0) {
-            kept_feats = Tensor::empty(ctx, {0, feats.dim(1)}, DType::f32, "kept_features");
-          } else if (tape) {
-#ifdef UNIPLANE_HAS_FUNCTIONAL_ROWS
-            kept_feats = nn::gather_rows(rec, tape, feats, prev.kept.rows);
-#else
-            throw Error("coarse to fine: a tape through the inherited features needs nn::gather_rows");
-#endif
-          } else {
-            kept_feats = ops::gather_rows(rec, feats, prev.kept.rows);
-          }
+          const Tensor kept_feats = m > 0
+                                        ? nn::gather_rows(rec, tape, feats, prev.kept.rows)
+                                        : Tensor::empty(ctx, {0, feats.dim(1)}, DType::f32, "kept_features");
           parent = nn::repeat_children(rec, tape, kept_feats);
         }
       }

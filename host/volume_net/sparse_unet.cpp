@@ -5,16 +5,12 @@
 
 #include "engine/nn/combine.h"
 #include "engine/nn/functional_point.h"
+#include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/vk/context.h"
 #include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
-
-#if __has_include("engine/nn/functional_rows.h")
-#include "engine/nn/functional_rows.h"
-#define UNIPLANE_HAS_FUNCTIONAL_ROWS 1
-#endif
 
 namespace uniplane::volume_net {
 
@@ -200,20 +196,6 @@ LevelResult SparseVoxelNet::forward(vk::Recorder& rec, nn::Tape* tape, ops::Kern
   return r;
 }
 
-namespace {
-
-// rows of src (a permutation here: distinct rows), on the tape when there is one.
-Tensor gather(vk::Recorder& rec, nn::Tape* tape, const Tensor& src, const Tensor& rows) {
-  if (!tape) return ops::gather_rows(rec, src, rows);
-#ifdef UNIPLANE_HAS_FUNCTIONAL_ROWS
-  return nn::gather_rows(rec, tape, src, rows);
-#else
-  throw Error("sparse U-Net level network: a tape needs nn::gather_rows");
-#endif
-}
-
-}  // namespace
-
 nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
                                     const ops::FragmentGrid& grid, const LevelNetworkOptions& o) {
   if (o.count_flops && !o.separate_submissions)
@@ -254,7 +236,7 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
     const UNetMaps maps =
         stage_run(stage.maps_ms, [&](vk::Recorder& r) { return net.build_maps(r, cache, grid, sorted.set); });
     const Tensor features = stage_run(stage.unet_ms, [&](vk::Recorder& r) {
-      return net.unet(level).forward(r, tape, maps, gather(r, tape, input, sorted.first));
+      return net.unet(level).forward(r, tape, maps, nn::gather_rows(r, tape, input, sorted.first));
     });
     LevelHeads heads =
         stage_run(stage.heads_ms, [&](vk::Recorder& r) { return net.heads(r, tape, level, features); });
@@ -264,13 +246,14 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
     }
     // Back to the level's order.
     LevelResult result;
-    result.features = gather(rec, tape, features, sorted.inverse);
-    result.heads.occupancy = gather(rec, tape, heads.occupancy.reshape({n, 1}), sorted.inverse).reshape({n});
+    result.features = nn::gather_rows(rec, tape, features, sorted.inverse);
+    result.heads.occupancy =
+        nn::gather_rows(rec, tape, heads.occupancy.reshape({n, 1}), sorted.inverse).reshape({n});
     for (auto [from, to] : {std::pair{&heads.normal, &result.heads.normal},
                             {&heads.offset, &result.heads.offset},
                             {&heads.center, &result.heads.center},
                             {&heads.embedding, &result.heads.embedding}})
-      if (from->defined()) *to = gather(rec, tape, *from, sorted.inverse);
+      if (from->defined()) *to = nn::gather_rows(rec, tape, *from, sorted.inverse);
     if (o.stages) o.stages->push_back(stage);
     if (o.results) o.results->push_back(result);
     return nn::LevelOutput{result.features, result.heads.occupancy};
