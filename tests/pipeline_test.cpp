@@ -10,7 +10,9 @@
 //    and a backbone weight moves every pixel of its channel, so a larger h crosses many kinks (at h = 1e-2
 //    the backbone's differences are 10-30 % off, at 3e-4 and 1e-4 they agree with the tape to ~2 %); the
 //    float loss's rounding then gives the tolerance 3e-2 |g| + 5e-4 · loss;
-//  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error.
+//  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error;
+//  - the model's safetensors round trip (every parameter and buffer, names under backbone2d. and
+//    fragment_net.) and the config's input-channel rule.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,6 +25,7 @@
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"
+#include "tests/support/temp_dir.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -215,6 +218,34 @@ TEST_F(Pipeline, RealSceneFirstFragmentRunsTheEvalForward) {
   pipeline::FragmentInputs wrong = in;
   wrong.images = Tensor::empty(ctx(), {1, 48, 64, 3}, DType::f32, "wrong");
   EXPECT_THROW(pipeline::run_fragment(ctx(), model, wrong), Error);
+}
+
+TEST_F(Pipeline, CheckpointRoundTripAndConfigRules) {
+  const pipeline::PipelineConfig config = pipeline::PipelineConfig::preset("tiny");
+  pipeline::PipelineModel a(config), b(config);
+  a.materialize(ctx(), 1);
+  b.materialize(ctx(), 2);
+  const test::TempDir dir("pipeline_checkpoint");
+  a.save(dir / "model.safetensors", 17);
+  const nn::CheckpointInfo info = b.load(dir / "model.safetensors");
+  EXPECT_EQ(info.step, 17);
+  EXPECT_EQ(info.config, config.to_json());
+  size_t backbone = 0, volume = 0;
+  for (nn::Parameter* p : b.parameters()) {
+    SCOPED_TRACE(p->name);
+    backbone += p->name.rfind("backbone2d.", 0) == 0;
+    volume += p->name.rfind("fragment_net.", 0) == 0;
+    EXPECT_EQ(p->value.download<float>(), a.arena().at(p->name).value.download<float>());
+  }
+  EXPECT_GT(backbone, 0u);
+  EXPECT_GT(volume, 0u);
+  EXPECT_EQ(backbone + volume, b.parameters().size());
+  // The U-Net's inputs must follow the backbone's channels.
+  pipeline::PipelineConfig wrong = config;
+  wrong.volume.input_channels[1] += 1;
+  EXPECT_THROW(pipeline::PipelineModel{wrong}, Error);
+  EXPECT_EQ(pipeline::PipelineConfig::from_json(config.to_json(), "round trip").to_json(), config.to_json());
+  EXPECT_THROW(pipeline::PipelineConfig::preset("huge"), Error);
 }
 
 }  // namespace

@@ -195,8 +195,9 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
   out << "stages (ms): backbone " << (o.random_maps ? std::string("skipped") : bench::fmt("%.1f", bb))
       << " | level inputs " << bench::fmt("%.1f", input_total) << " | maps " << bench::fmt("%.1f", maps_total)
       << " | U-Net " << bench::fmt("%.1f", unet_total) << " | heads " << bench::fmt("%.1f", heads_total)
-      << " | total per fragment " << bench::fmt("%.1f", bench::median(totals)) << " (backbone for " << o.views
-      << " views included)\n";
+      << " | total per fragment " << bench::fmt("%.1f", bench::median(totals))
+      << (o.random_maps ? std::string(" (no backbone)\n")
+                        : " (backbone for " + std::to_string(o.views) + " views included)\n");
   if (!o.no_peer)
     out << "Eigen peer (" << o.peer_threads
         << " threads, the same convolutions on the same maps, forward only, "
