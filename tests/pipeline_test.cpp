@@ -11,6 +11,8 @@
 //    the backbone's differences are 10-30 % off, at 3e-4 and 1e-4 they agree with the tape to ~2 %); the
 //    float loss's rounding then gives the tolerance 3e-2 |g| + 5e-4 · loss;
 //  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error;
+//  - train mode keeping by the network's own logits: at most caps[l] voxels kept per level, the same
+//    subset for the same seed, another for another seed; eval mode applies no cap;
 //  - the model's safetensors round trip (every parameter and buffer, names under backbone2d. and
 //    fragment_net.) and the config's input-channel rule.
 #include <gtest/gtest.h>
@@ -218,6 +220,47 @@ TEST_F(Pipeline, RealSceneFirstFragmentRunsTheEvalForward) {
   pipeline::FragmentInputs wrong = in;
   wrong.images = Tensor::empty(ctx(), {1, 48, 64, 3}, DType::f32, "wrong");
   EXPECT_THROW(pipeline::run_fragment(ctx(), model, wrong), Error);
+}
+
+TEST_F(Pipeline, TrainModeCapsTheKeepWithASeededSubset) {
+  pipeline::SynthFragmentOptions so;
+  so.views = 3;
+  so.width = 64;
+  so.height = 48;
+  so.volume_voxels = {24, 24, 24};
+  so.voxel_size_m = 0.16;
+  so.occupancy_strides.clear();
+  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
+  pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
+  model.materialize(ctx(), 4);
+  // An untrained net's logits often share one sign over a level; a positive occupancy bias makes the
+  // keep rule pass every voxel seen by two views, so the caps bind.
+  for (int l = 0; l < 3; ++l) {
+    nn::Parameter& bias = model.arena().at("fragment_net.occ_preds." + std::to_string(l) + ".bias");
+    bias.value.upload(std::vector<float>(size_t(bias.value.numel()), 50.0f));
+  }
+  model.arena().touch();
+  pipeline::RunOptions ro;
+  ro.mode = pipeline::PipelineMode::train;
+  ro.caps = {20, 40, 60};
+  const auto rows = [&](uint64_t seed) {
+    ro.seed = seed;
+    const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro);
+    std::vector<std::vector<int32_t>> kept;
+    for (size_t l = 0; l < y.levels.size(); ++l) {
+      EXPECT_LE(y.levels[l].kept.level.size(), ro.caps[l]);
+      kept.push_back(y.levels[l].kept.level.size() > 0 ? y.levels[l].kept.rows.download<int32_t>()
+                                                       : std::vector<int32_t>{});
+    }
+    EXPECT_GT(y.levels[0].kept_by_rule, ro.caps[0]) << "the cap must bind at level 0";
+    return kept;
+  };
+  const auto a = rows(1), b = rows(1), c = rows(2);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a[0], c[0]);
+  ro.mode = pipeline::PipelineMode::eval;
+  const pipeline::FragmentOutputs e = pipeline::run_fragment(ctx(), model, in, ro);
+  EXPECT_EQ(e.levels[0].kept.level.size(), e.levels[0].kept_by_rule);
 }
 
 TEST_F(Pipeline, CheckpointRoundTripAndConfigRules) {
