@@ -53,6 +53,7 @@ ScenePlan plan_scene(const std::string& dir, const host::SceneReadOptions& read,
 
 std::vector<nn::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse, const Tensor& mid,
                                           const Tensor& fine) {
+  if (in.views.empty()) throw Error("pipeline level_images: the fragment has no views");
   std::vector<nn::LevelImages> images;
   const std::pair<const Tensor*, double> maps[3] = {{&coarse, 16.0}, {&mid, 8.0}, {&fine, 4.0}};
   for (const auto& [map, factor] : maps) {
