@@ -1,11 +1,14 @@
-// `uniplane bench gemm --tile` through the real executable: a forced rotation tile is the one that runs
-// (its description is printed and the result matches Eigen, else the command fails; validation on, no
-// message), and malformed or out-of-range tiles exit non-zero with one line naming the option and the rule.
+// `uniplane bench gemm --tile` and `bench decoder` through the real executable: a forced rotation tile is
+// the one that runs (its description is printed and the result matches Eigen, else the command fails;
+// validation on, no message), malformed or out-of-range tiles exit non-zero with one line naming the option
+// and the rule; a tiny decoder config runs every pass of the decoder bench.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "tests/support/run_cli.h"
+#include "tests/support/temp_dir.h"
 
 namespace uniplane {
 namespace {
@@ -31,6 +34,29 @@ TEST(CliBench, GemmRefusesBadTiles) {
         << r.output;
     EXPECT_EQ(r.output.find("ratio shader"), std::string::npos) << "ran anyway: " << r.output;
   }
+}
+
+// A tiny decoder from a JSON config at two odd voxel counts: every line printed, validation quiet; a bad
+// preset fails with the config's message.
+TEST(CliBench, DecoderRunsATinyConfig) {
+  test::TempDir dir("cli_bench_decoder");
+  const std::string config = dir / "tiny.json";
+  std::ofstream(config)
+      << R"({"hidden": 12, "heads": 3, "layers": 2, "queries": 5, "ffn": 16, "embedding_channels": 8})";
+  const auto r = run_cli(UNIPLANE_CLI, "--validation --no-cache bench decoder --preset " + config +
+                                           " --voxels 37 --voxels 70 --repeats 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Nv = Nk = 37, 5 queries"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Nv = Nk = 70, 5 queries"), std::string::npos) << r.output;
+  size_t lines = 0;
+  for (size_t at = r.output.find("ms/fragment"); at != std::string::npos;
+       at = r.output.find("ms/fragment", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 4u) << r.output;  // forward and forward + backward at each size
+  const auto bad = run_cli(UNIPLANE_CLI, "bench decoder --preset large --voxels 37");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
+  EXPECT_NE(bad.output.find("plane decoder config: cannot open 'large'"), std::string::npos) << bad.output;
 }
 
 }  // namespace

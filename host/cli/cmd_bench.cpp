@@ -15,6 +15,7 @@ void add_bench_sparse(CLI::App& bench, GlobalOptions& g);       // cmd_bench_spa
 void add_bench_fragment(CLI::App& bench, GlobalOptions& g);     // cmd_bench_fragment.cpp
 void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_point_voxel.cpp
 void add_bench_bilinear(CLI::App& bench, GlobalOptions& g);     // cmd_bench_bilinear.cpp
+void add_bench_decoder(CLI::App& bench, GlobalOptions& g);      // cmd_bench_decoder.cpp
 
 namespace {
 
@@ -63,6 +64,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_backbone(*bench, g);
   add_bench_fragment(*bench, g);
   add_bench_bilinear(*bench, g);
+  add_bench_decoder(*bench, g);
 }
 
 }  // namespace uniplane::cli

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "engine/ops/attention.h"
 #include "engine/vk/error.h"
 #include "host/volume_net/sparse_unet_config.h"
 
@@ -124,6 +125,11 @@ void PlaneDecoderConfig::validate(const std::string& source) const {
   if (hidden % heads != 0)
     throw Error(source + ": plane decoder \"heads\" (" + std::to_string(heads) +
                 ") must divide \"hidden\" (" + std::to_string(hidden) + ")");
+  const int64_t head_dim = hidden / heads;
+  if (head_dim % 4 != 0 || head_dim > ops::kAttentionMaxHeadDim)
+    throw Error(source + ": plane decoder \"hidden\" / \"heads\" = " + std::to_string(head_dim) +
+                " must be a multiple of 4 and at most " + std::to_string(ops::kAttentionMaxHeadDim) +
+                " (engine/ops/attention.h)");
   check_range(layers, 1, 64, source, "layers");
   check_range(queries, 1, 4096, source, "queries");
   check_range(ffn, 1, 65536, source, "ffn");

@@ -2,8 +2,9 @@
 // (the defaults are the `small` preset):
 //   "hidden":      width of the queries, keys and values, the decoder's d_model (Mask2Former HIDDEN_DIM).
 //                  Default 64 (paper: 256).
-//   "heads":       attention heads of every cross- and self-attention; must divide "hidden" (Mask2Former
-//                  NHEADS). Default 4 (paper: 8).
+//   "heads":       attention heads of every cross- and self-attention; must divide "hidden" into head
+//                  widths that are multiples of 4 up to 64 (engine/ops/attention.h) (Mask2Former NHEADS).
+//                  Default 4 (paper: 8).
 //   "layers":      decoder layers, each masked cross-attention -> self-attention -> FFN (Mask2Former
 //                  DEC_LAYERS - 1: the raw queries give one more prediction). Default 3 (paper: 9).
 //   "queries":     learned queries N (Mask2Former NUM_OBJECT_QUERIES; UniPlane §4.1 "The number of detection
