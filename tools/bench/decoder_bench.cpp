@@ -1,5 +1,6 @@
 #include "tools/bench/decoder_bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -22,6 +23,7 @@ namespace {
 
 struct Timing {
   double wall_ms = 0, device_ms = 0, attention_ms = 0, attention_flops = 0;
+  std::map<std::string, double> family_ms;  // the last repeat's device time by shader family
 };
 
 bool is_attention(const vk::ProfiledDispatch& e) {
@@ -45,8 +47,10 @@ Timing time_it(vk::Context& ctx, int repeats, const std::function<void(vk::Recor
     wall.push_back(once());
     double ms = 0;
     t.attention_ms = t.attention_flops = 0;
+    t.family_ms.clear();
     for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
       ms += e.ms();
+      t.family_ms[e.shader.substr(0, e.shader.find('/'))] += e.ms();
       if (is_attention(e)) {
         t.attention_ms += e.ms();
         t.attention_flops += e.flops;
@@ -72,6 +76,14 @@ void print_line(std::ostream& out, const std::string& what, double flops, const 
       << " GFLOP/s   attention " << fmt("%9.1f", t.attention_ms) << " ms "
       << fmt("%7.2f", t.attention_ms > 0 ? t.attention_flops / (t.attention_ms * 1e-3) * 1e-9 : 0.0)
       << " GFLOP/s  (wall " << fmt("%.1f", t.wall_ms) << " ms)\n";
+  std::vector<std::pair<double, std::string>> families;
+  for (const auto& [family, ms] : t.family_ms) families.emplace_back(ms, family);
+  std::sort(families.rbegin(), families.rend());
+  out << "    by shader family:";
+  for (size_t i = 0; i < families.size() && i < 5; ++i)
+    out << (i ? ", " : " ") << families[i].second << " " << fmt("%.0f", 100 * families[i].first / t.device_ms)
+        << "%";
+  out << "\n";
 }
 
 void bench_one(vk::Context& ctx, const decoder::PlaneDecoderConfig& config, const std::string& name,

@@ -4,7 +4,8 @@
 // forward + backward (tape, MSE against zero targets on every prediction's class and mask logits: deep
 // supervision reaches every parameter and ξ), device time from the profiler's timestamps; the FLOP count
 // (PlaneDecoder::forward_flops; backward counted as 2x); and the attention dispatches alone: their ms and
-// GFLOP/s (the flops the attention op declares, i.e. its QK^T and PV products).
+// GFLOP/s (the flops the attention op declares: its QK^T and PV products and the softmax, cross- and
+// self-attention together); and the device time's split by shader family (the five largest).
 #pragma once
 
 #include <cstdint>
