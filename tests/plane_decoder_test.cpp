@@ -367,6 +367,8 @@ TEST(PlaneDecoderConfigTest, PresetsRoundTripAndRejections) {
   EXPECT_EQ(paper.ffn, 2048);
   EXPECT_EQ(paper.key_cap, 65536);
   EXPECT_EQ(small.embedding_channels, volume_net::SparseUNetConfig{}.embedding_channels);
+  EXPECT_NO_THROW(paper.check_unet(volume_net::SparseUNetConfig::paper(), "t"));
+  EXPECT_THROW(paper.check_unet(volume_net::SparseUNetConfig::tiny(), "t"), Error);  // C_xi 4
   EXPECT_DOUBLE_EQ(small.key_threshold, 0.5);
   EXPECT_EQ(paper.position_channels(), 252);
   EXPECT_EQ(PlaneDecoderConfig::from_json(paper.to_json(), "t.json").to_json(), paper.to_json());

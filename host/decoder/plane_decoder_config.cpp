@@ -143,6 +143,15 @@ void PlaneDecoderConfig::validate(const std::string& source) const {
     throw Error(source + ": plane decoder \"norm_eps\" must be in (0, 1)");
 }
 
+void PlaneDecoderConfig::check_unet(const volume_net::SparseUNetConfig& unet,
+                                    const std::string& source) const {
+  if (embedding_channels != unet.embedding_channels)
+    throw Error(source + ": plane decoder \"embedding_channels\" " + std::to_string(embedding_channels) +
+                " differs from the U-Net's \"embedding_channels\" " +
+                std::to_string(unet.embedding_channels) +
+                " (the decoder reads the U-Net's embedding_pred output)");
+}
+
 PlaneDecoderConfig load_plane_decoder_config(const std::string& name) {
   if (name == "small" || name == "paper") return PlaneDecoderConfig::preset(name);
   std::ifstream in(name);

@@ -36,6 +36,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+namespace uniplane::volume_net {
+struct SparseUNetConfig;
+}
+
 namespace uniplane::decoder {
 
 enum class KeyCapRule { random, top_occupancy };
@@ -65,6 +69,8 @@ struct PlaneDecoderConfig {
   static PlaneDecoderConfig from_json(const nlohmann::json& j, const std::string& source);
   nlohmann::json to_json() const;
   void validate(const std::string& source) const;
+  // Throws Error naming `source` unless embedding_channels is the U-Net's (its "embedding_pred" width ξ).
+  void check_unet(const volume_net::SparseUNetConfig& unet, const std::string& source) const;
 
   // Channels of the sine encoding of a key's position: the largest multiple of 6 (sin and cos per axis)
   // not above `hidden`; the encoding is zero-padded to `hidden` columns.
