@@ -30,7 +30,7 @@ bool is_attention(const vk::ProfiledDispatch& e) {
   return e.name.rfind("attention", 0) == 0;
 }
 
-// Median over `repeats` after one warm-up; the attention figures from the last repeat.
+// Median over `repeats` after one warm-up; the attention figures and the split from the last repeat.
 Timing time_it(vk::Context& ctx, int repeats, const std::function<void(vk::Recorder&)>& record) {
   const auto once = [&] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -58,8 +58,7 @@ Timing time_it(vk::Context& ctx, int repeats, const std::function<void(vk::Recor
     }
     device.push_back(ms);
   }
-  ctx.profiler()->clear();
-  t.wall_ms = median(wall);
+  t.wall_ms = median(wall);  // the last repeat's dispatches stay in the profiler (--profile writes them)
   t.device_ms = median(device);
   return t;
 }
