@@ -49,6 +49,8 @@ const std::vector<Case> kCases = {
     {{7, 301, 4, 16}, true, 0},   {{13, 45, 4, 4}, true, 24},   {{1, 9, 1, 4}, true, 8},
     {{9, 301, 1, 16}, false, 40}, {{17, 130, 2, 32}, true, 32}, {{5, 67, 1, 64}, true, 0},
     {{12, 12, 4, 8}, false, 8},  // self-attention shape
+    {{3, 5, 2, 4}, true, 0},     // fewer keys than one step of 8
+    {{6, 64, 2, 4}, true, 16},   // whole mask words only
 };
 
 // ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully open, row 2 a single key,
@@ -348,6 +350,9 @@ TEST_F(Attention, RejectsBadShapes) {
                Error);
   EXPECT_THROW(ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{}, {f({7, 16}), false}, {}}, o),
                Error);
+  const Tensor dkv = f({45, 16});  // one target for two gradients
+  EXPECT_THROW(
+      ops::attention_backward(rec, q, k, v, mask, out, lse, dout, {{}, {dkv, false}, {dkv, true}}, o), Error);
   EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 1}, DType::u32)), Error);
   EXPECT_THROW(ops::attention_mask_from_logits(rec, f({7, 45}), 0.0f, f({7, 2})), Error);
 }

@@ -12,8 +12,8 @@
 //
 // Two formulations (AttentionKernel):
 //  - fused (flash attention with split keys): never stores the Nq x Nk scores. The keys are cut into
-//    chunks; one 8-lane group per (8 queries, head, chunk) keeps its queries in registers, fetches 8 keys
-//    per step (one per lane, texel fetches) and hands them around the group by constant rotations
+//    chunks; one 8-lane group per (16 queries, head, chunk), 2 queries per lane, fetches 8 keys per step
+//    (one per lane, texel fetches) and hands them around the group by constant rotations
 //    (subgroupShuffle), keeping an online softmax (running max, sum, weighted sum of values) per query.
 //    A second pass combines the chunks' partials in a fixed order. The backward takes delta_i =
 //    rowsum(dout_i * out_i) per (query, head); dq by the same key-chunk gather and a fixed-order sum of
@@ -59,7 +59,8 @@ struct AttentionGrads {
 };
 
 // out and lse are the forward's outputs for the same inputs, dout (Nq, C) the gradient arriving at out.
-// dq (Nq, C), dk, dv (Nk, C) are overwritten or accumulated. The mask gets no gradient.
+// dq (Nq, C), dk, dv (Nk, C) are overwritten or accumulated; they must not overlap each other or the
+// inputs. The mask gets no gradient.
 void attention_backward(vk::Recorder& rec, const Tensor& q, const Tensor& k, const Tensor& v,
                         const Tensor& mask, const Tensor& out, const Tensor& lse, const Tensor& dout,
                         const AttentionGrads& grads, const AttentionOptions& options);
