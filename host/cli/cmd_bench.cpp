@@ -16,6 +16,7 @@ void add_bench_fragment(CLI::App& bench, GlobalOptions& g);     // cmd_bench_fra
 void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_point_voxel.cpp
 void add_bench_bilinear(CLI::App& bench, GlobalOptions& g);     // cmd_bench_bilinear.cpp
 void add_bench_attention(CLI::App& bench, GlobalOptions& g);    // cmd_bench_attention.cpp
+void add_bench_decoder(CLI::App& bench, GlobalOptions& g);      // cmd_bench_decoder.cpp
 
 namespace {
 
@@ -65,6 +66,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_fragment(*bench, g);
   add_bench_bilinear(*bench, g);
   add_bench_attention(*bench, g);
+  add_bench_decoder(*bench, g);
 }
 
 }  // namespace uniplane::cli
