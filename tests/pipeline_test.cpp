@@ -1,20 +1,24 @@
 // The fragment pipeline (host/pipeline) end to end:
 //  - on a tiny rendered fragment (3 views at 64x48, the `tiny` preset: MnasNet alpha 0.25 + the tiny
-//    U-Net, a 24³ fragment at 16 cm) in train mode with a tape, keep by the occupancy ground truth and
-//    small seeded caps (so the voxel sets cannot change when a parameter moves): a scalar loss of every
-//    output (BCE of each level's occupancy logits, MSE of the finest heads and embeddings) gives a
-//    non-zero gradient to at least one parameter of every module (the backbone, each U-Net level, each
-//    occupancy head, the normal / offset / centre heads, the embedding), and for a sample of parameters
+//    U-Net, a 24³ fragment at 16 cm, the tiny decoder) in train mode with a tape, keep by the occupancy
+//    ground truth and small seeded caps (so the voxel sets cannot change when a parameter moves), every
+//    finest voxel a decoder key and unmasked cross-attention (masks are piecewise constant in the
+//    parameters; the decoder's own tests check masked attention): a scalar loss of every output (BCE of
+//    each level's occupancy logits, MSE of the finest heads and embeddings, of every decoder prediction's
+//    class and mask logits and of the output queries) gives a non-zero gradient to at least one
+//    parameter of every module (the backbone, each U-Net level, each occupancy head, the normal / offset
+//    / centre heads, the embedding, each decoder layer and head), and for a sample of parameters
 //    (the largest-gradient element of the largest-gradient tensors of each module) the gradient matches
-//    central differences of the forward without tape. h = 3e-4: the network is piecewise smooth (ReLUs),
+//    central differences of the forward without tape. h = 1e-4: the network is piecewise smooth (ReLUs),
 //    and a backbone weight moves every pixel of its channel, so a larger h crosses many kinks (at h = 1e-2
-//    the backbone's differences are 10-30 % off, at 3e-4 and 1e-4 they agree with the tape to ~2 %); the
-//    float loss's rounding then gives the tolerance 3e-2 |g| + 5e-4 · loss;
+//    the backbone's differences are 10-30 % off, and with the decoder's terms in the loss one backbone
+//    sample is 3.3 % off at 3e-4); the float loss's rounding then gives the tolerance
+//    3e-2 |g| + 5e-4 · loss;
 //  - the first fragment of the real 7-Scenes sample through the eval forward at 64x48 without error;
 //  - train mode keeping by the network's own logits: at most caps[l] voxels kept per level, the same
 //    subset for the same seed, another for another seed; eval mode applies no cap;
 //  - the model's safetensors round trip (every parameter and buffer, names under backbone2d. and
-//    fragment_net.) and the config's input-channel rule.
+//    fragment_net. and plane_decoder.) and the config's input-channel and embedding-width rules.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,12 +47,19 @@ std::string module_of(const std::string& name) {
       const size_t n = std::string(prefix).size();
       return name.substr(0, name.find('.', n));
     }
-  return name.substr(0, name.find('.', std::string("fragment_net.").size()));
+  if (name.rfind("plane_decoder.transformer_", 0) == 0) {  // per layer: "...layers.<l>"
+    const size_t layers = name.find('.', std::string("plane_decoder.").size());
+    return name.substr(0, name.find('.', layers + 1));
+  }
+  const std::string top = name.substr(0, name.find('.'));
+  return name.substr(0, name.find('.', top.size() + 1));
 }
 
 struct Targets {
   std::vector<Tensor> occupancy;  // per level, (N) 0/1
   Tensor normal, offset, center, embedding;
+  std::vector<Tensor> class_logits, mask_logits;  // per decoder prediction
+  Tensor queries;
 };
 
 Targets make_targets(vk::Context& ctx, const pipeline::FragmentOutputs& y) {
@@ -69,6 +80,11 @@ Targets make_targets(vk::Context& ctx, const pipeline::FragmentOutputs& y) {
   t.offset = random(y.offset);
   t.center = random(y.center);
   t.embedding = random(y.embedding);
+  for (const auto& p : y.decoder.predictions) {
+    t.class_logits.push_back(random(p.class_logits));
+    t.mask_logits.push_back(random(p.mask_logits));
+  }
+  t.queries = random(y.decoder.queries);
   return t;
 }
 
@@ -81,7 +97,21 @@ Tensor loss_of(vk::Recorder& rec, nn::Tape* tape, const pipeline::FragmentOutput
     loss = nn::weighted_sum(rec, tape, loss, 1.0f,
                             nn::bce_with_logits_loss(rec, tape, y.levels[l].output.logits, t.occupancy[l]),
                             1.0f);
-  return loss;
+  for (size_t p = 0; p < y.decoder.predictions.size(); ++p) {
+    const auto& pred = y.decoder.predictions[p];
+    loss = nn::weighted_sum(rec, tape, loss, 1.0f,
+                            nn::mse_loss(rec, tape, pred.class_logits, t.class_logits[p]), 1.0f);
+    loss = nn::weighted_sum(rec, tape, loss, 1.0f,
+                            nn::mse_loss(rec, tape, pred.mask_logits, t.mask_logits[p]), 1.0f);
+  }
+  return nn::weighted_sum(rec, tape, loss, 1.0f, nn::mse_loss(rec, tape, y.decoder.queries, t.queries), 1.0f);
+}
+
+pipeline::PipelineConfig gradient_check_config() {
+  pipeline::PipelineConfig c = pipeline::PipelineConfig::preset("tiny");
+  c.decoder.key_threshold = 1e-6;  // every finest voxel is a key, whatever the occupancy logits
+  c.decoder.masked_attention = false;
+  return c;
 }
 
 TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
@@ -91,9 +121,15 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
   so.height = 48;
   so.volume_voxels = {24, 24, 24};
   so.voxel_size_m = 0.16;
-  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
-  pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
+  pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
+  pipeline::PipelineModel model(gradient_check_config());
   model.materialize(ctx(), 7);
+  // Two track queries (the tracker's previous embeddings) join the learned ones.
+  {
+    std::vector<float> tq(size_t(2 * model.config().decoder.hidden));
+    for (size_t i = 0; i < tq.size(); ++i) tq[i] = 0.1f * float(int(i % 7) - 3);
+    in.track_queries = Tensor::from(ctx(), {2, model.config().decoder.hidden}, tq, "track_queries");
+  }
   pipeline::RunOptions ro;
   ro.mode = pipeline::PipelineMode::train;
   ro.caps = {40, 96, 160};
@@ -105,6 +141,11 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
   const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);
   for (const auto& level : y.levels) ASSERT_GT(level.kept.level.size(), 0) << "every level must keep voxels";
   ASSERT_GT(y.coords.dim(0), 0);
+  ASSERT_EQ(int64_t(y.key_rows.size()), y.coords.dim(0)) << "every finest voxel is a key";
+  ASSERT_EQ(y.decoder.predictions.size(), size_t(model.config().decoder.layers + 1));
+  ASSERT_EQ(y.decoder.track_count, 2);
+  ASSERT_EQ(y.decoder.predictions.back().mask_logits.shape(),
+            (Shape{2 + model.config().decoder.queries, y.coords.dim(0)}));
   const Targets targets = make_targets(ctx(), y);
   float loss0 = 0;
   {
@@ -141,7 +182,19 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
                                              "fragment_net.normal_pred",
                                              "fragment_net.offset_pred",
                                              "fragment_net.center_pred",
-                                             "fragment_net.embedding_pred"};
+                                             "fragment_net.embedding_pred",
+                                             "plane_decoder.query_feat",
+                                             "plane_decoder.query_embed",
+                                             "plane_decoder.input_proj",
+                                             "plane_decoder.transformer_cross_attention_layers.0",
+                                             "plane_decoder.transformer_cross_attention_layers.1",
+                                             "plane_decoder.transformer_self_attention_layers.0",
+                                             "plane_decoder.transformer_self_attention_layers.1",
+                                             "plane_decoder.transformer_ffn_layers.0",
+                                             "plane_decoder.transformer_ffn_layers.1",
+                                             "plane_decoder.decoder_norm",
+                                             "plane_decoder.class_embed",
+                                             "plane_decoder.mask_embed"};
   EXPECT_EQ(by_module.size(), expected.size());
   std::vector<Sample> sample;
   for (const std::string& m : expected) {
@@ -166,7 +219,7 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
     return double(loss.download<float>()[0]);
   };
   EXPECT_NEAR(loss_without_tape(), loss0, 1e-5 * std::abs(loss0)) << "the forward must be repeatable";
-  const double h = 3e-4;
+  const double h = 1e-4;
   for (const Sample& s : sample) {
     SCOPED_TRACE(s.p->name + "[" + std::to_string(s.index) + "]");
     std::vector<float> v = s.p->value.download<float>();
@@ -273,20 +326,26 @@ TEST_F(Pipeline, CheckpointRoundTripAndConfigRules) {
   const nn::CheckpointInfo info = b.load(dir / "model.safetensors");
   EXPECT_EQ(info.step, 17);
   EXPECT_EQ(info.config, config.to_json());
-  size_t backbone = 0, volume = 0;
+  size_t backbone = 0, volume = 0, decoder = 0;
   for (nn::Parameter* p : b.parameters()) {
     SCOPED_TRACE(p->name);
     backbone += p->name.rfind("backbone2d.", 0) == 0;
     volume += p->name.rfind("fragment_net.", 0) == 0;
+    decoder += p->name.rfind("plane_decoder.", 0) == 0;
     EXPECT_EQ(p->value.download<float>(), a.arena().at(p->name).value.download<float>());
   }
   EXPECT_GT(backbone, 0u);
   EXPECT_GT(volume, 0u);
-  EXPECT_EQ(backbone + volume, b.parameters().size());
+  EXPECT_GT(decoder, 0u);
+  EXPECT_EQ(backbone + volume + decoder, b.parameters().size());
   // The U-Net's inputs must follow the backbone's channels.
   pipeline::PipelineConfig wrong = config;
   wrong.volume.input_channels[1] += 1;
   EXPECT_THROW(pipeline::PipelineModel{wrong}, Error);
+  // The decoder reads the U-Net's embedding ξ: their widths must agree.
+  pipeline::PipelineConfig narrow = config;
+  narrow.decoder.embedding_channels += 1;
+  EXPECT_THROW(pipeline::PipelineModel{narrow}, Error);
   EXPECT_EQ(pipeline::PipelineConfig::from_json(config.to_json(), "round trip").to_json(), config.to_json());
   EXPECT_THROW(pipeline::PipelineConfig::preset("huge"), Error);
 }

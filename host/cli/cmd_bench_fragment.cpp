@@ -100,6 +100,7 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
   config.volume = volume_net::load_sparse_unet_config(o.unet_config);
   if (o.unet_config == "paper" || o.unet_config == "tiny")  // presets: inputs follow the backbone
     config.volume.input_channels = pipeline::level_input_channels(config.backbone, config.volume);
+  config.decoder.embedding_channels = config.volume.embedding_channels;
   config.validate("bench fragment-forward");
   const backbone::MnasFpnConfig& bc = config.backbone;
   pipeline::SynthFragmentOptions so;
@@ -128,7 +129,8 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
       << "; wall ms, median of " << o.repeats << " after a warm-up, on " << ctx.caps().name << "\n";
 
   std::vector<LevelFigures> figs(3);
-  std::vector<double> totals, backbone_ms;
+  std::vector<double> totals, backbone_ms, decoder_ms;
+  int64_t keys = 0;
   std::vector<ops::SparseVoxels> last_sets(3);
   for (int rep = 0; rep <= o.repeats; ++rep) {
     pipeline::StageTimings t;
@@ -138,9 +140,17 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
     ro.timings = &t;
     ro.count_flops = rep == 0;
     const auto t0 = Clock::now();
-    const pipeline::FragmentOutputs y = o.random_maps ? pipeline::run_volume(ctx, model, in, fixed_images, ro)
-                                                      : pipeline::run_fragment(ctx, model, in, ro);
+    pipeline::FragmentOutputs y;
+    if (o.random_maps) {
+      y = pipeline::run_volume(ctx, model, in, fixed_images, ro);
+      const auto td = Clock::now();
+      pipeline::run_decoder(ctx, model, in, ro.seed, y);
+      t.decoder_ms = ms_since(td);
+    } else {
+      y = pipeline::run_fragment(ctx, model, in, ro);
+    }
     const double total = ms_since(t0);
+    keys = int64_t(y.key_rows.size());
     const auto& levels = y.levels;
     if (rep == 0) {  // the warm-up builds the pipelines
       for (size_t l = 0; l < 3; ++l) {
@@ -155,6 +165,7 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
     }
     totals.push_back(total);
     backbone_ms.push_back(t.backbone_ms);
+    decoder_ms.push_back(t.decoder_ms);
     for (size_t l = 0; l < 3; ++l) {
       figs[l].input_ms.push_back(t.level_input_ms[l]);
       figs[l].maps_ms.push_back(t.levels[l].maps_ms);
@@ -195,6 +206,8 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
   out << "stages (ms): backbone " << (o.random_maps ? std::string("skipped") : bench::fmt("%.1f", bb))
       << " | level inputs " << bench::fmt("%.1f", input_total) << " | maps " << bench::fmt("%.1f", maps_total)
       << " | U-Net " << bench::fmt("%.1f", unet_total) << " | heads " << bench::fmt("%.1f", heads_total)
+      << " | decoder " << bench::fmt("%.1f", bench::median(decoder_ms)) << " (" << keys << " keys, "
+      << model.config().decoder.queries << " queries)"
       << " | total per fragment " << bench::fmt("%.1f", bench::median(totals))
       << (o.random_maps ? std::string(" (no backbone)\n")
                         : " (backbone for " + std::to_string(o.views) + " views included)\n");

@@ -42,5 +42,6 @@ void add_synth_command(CLI::App& app, GlobalOptions& g);
 void add_gt_command(CLI::App& app, GlobalOptions& g);
 void add_baseline_command(CLI::App& app, GlobalOptions& g);
 void add_render_command(CLI::App& app, GlobalOptions& g);
+void add_detect_command(CLI::App& app, GlobalOptions& g);
 
 }  // namespace uniplane::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   uniplane::cli::add_gt_command(app, global);
   uniplane::cli::add_baseline_command(app, global);
   uniplane::cli::add_render_command(app, global);
+  uniplane::cli::add_detect_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -40,6 +40,9 @@ struct FragmentInputs {
   // the truth (RunOptions::keep_by_truth in pipeline.h); empty when unknown (real scenes without depth
   // fusion).
   std::vector<ops::OccupancyLevel> occupancy;
+  // (Nt, hidden) f32: the tracker's queries, the previous fragment's decoder output embeddings of the planes
+  // it follows (TrackFormer); undefined for the first fragment or without tracking.
+  Tensor track_queries;
 };
 
 // K of an image resized from (from_w, from_h) to (to_w, to_h): fx, cx scaled by to_w / from_w and fy, cy

@@ -5,6 +5,7 @@
 
 #include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
+#include "host/decoder/key_selection.h"
 #include "host/fragments/backproject_view.h"
 
 namespace uniplane::pipeline {
@@ -128,6 +129,36 @@ FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const F
   return out;
 }
 
+void run_decoder(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in, uint64_t seed,
+                 FragmentOutputs& out, nn::Tape* tape) {
+  const int64_t n = out.coords.defined() ? out.coords.dim(0) : 0;
+  std::vector<float> positions(size_t(n) * 3);
+  if (n > 0) {
+    const std::vector<int32_t> coords = out.coords.download<int32_t>();
+    for (int64_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a)
+        positions[size_t(3 * i + a)] =
+            float(in.grid.origin[size_t(a)] + coords[size_t(4 * i + a)] * in.grid.voxel_size);
+    out.key_rows = decoder::select_key_rows(out.occupancy.download<float>(), model.config().decoder, seed);
+  }
+  out.positions = Tensor::from(ctx, {n, 3}, positions, "voxel_positions");
+  out.decoder = {};
+  if (out.key_rows.empty()) return;  // nothing occupied: no keys, no planes
+
+  decoder::DecoderInputs di;
+  di.xi = out.embedding;
+  di.positions = out.positions;
+  di.key_rows = Tensor::from(ctx, {int64_t(out.key_rows.size())}, out.key_rows, "decoder_key_rows");
+  for (int a = 0; a < 3; ++a) {
+    di.origin[size_t(a)] = float(in.grid.origin[size_t(a)]);
+    di.extent[size_t(a)] = float(in.grid.dims[size_t(a)] * in.grid.voxel_size);
+  }
+  di.track_queries = in.track_queries;
+  vk::Recorder rec(ctx);
+  out.decoder = model.decoder().forward(rec, tape, di);
+  rec.submit_and_wait();
+}
+
 FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const FragmentInputs& in,
                              const RunOptions& o, nn::Tape* tape) {
   check_inputs(model, in);
@@ -150,9 +181,11 @@ FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const Fragm
   //    finest level's plane heads and embeddings.
   FragmentOutputs out = run_volume(ctx, model, in, images, o, tape);
 
-  // 3. Plane decoder (not part of this module yet): the lead plugs it in here, taking out.embedding
-  //    (keys), out.coords (positions) and out.occupancy (the key mask), with the same tape, and adding
-  //    its queries' outputs to FragmentOutputs.
+  // 3. Plane decoder: learned and track queries attend to the embeddings of the occupied finest voxels;
+  //    class and mask logits per query after every layer.
+  const auto t_decoder = Clock::now();
+  run_decoder(ctx, model, in, o.seed, out, tape);
+  if (o.timings) o.timings->decoder_ms = ms_since(t_decoder);
 
   if (o.timings) o.timings->total_ms = ms_since(t0);
   return out;

@@ -8,12 +8,13 @@
 //     per level, coarsest first (nn::run_coarse_to_fine):
 //       voxels ─ back-project the level's maps ─> [parent | mean | std | count | depth]
 //              ─ sparse U-Net + occupancy head ─> keep rule (+ caps in training) ─> children
-//     finest level ─ plane heads (normal, offset, centre) and embedding ξ ─> FragmentOutputs
-//     [the plane decoder: the step marked in run_fragment]
+//     finest level ─ plane heads (normal, offset, centre) and embedding ξ
+//     occupied finest voxels (keys) + learned and track queries ─ plane decoder ─> class and mask logits
+//                                                                                  ─> FragmentOutputs
 //
 // With a tape (train mode) every stage records its backward, so a loss of the outputs reaches every
-// parameter: backbone, U-Net levels, heads, embedding (through the back-projection, the level inputs and
-// the features the children inherit).
+// parameter: backbone, U-Net levels, heads, embedding, decoder (through the back-projection, the level
+// inputs, the features the children inherit and the decoder's keys).
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,7 @@
 
 #include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/tape.h"
+#include "host/decoder/plane_decoder.h"
 #include "host/fragments/fragments.h"
 #include "host/io/scene_reader.h"
 #include "host/pipeline/fragment_inputs.h"
@@ -52,7 +54,8 @@ struct StageTimings {
   double backbone_ms = 0;
   std::vector<double> level_input_ms;                 // per level: split, back-projection, level input
   std::vector<volume_net::LevelNetworkStage> levels;  // per level: maps, U-Net, heads (+ FLOPs)
-  double total_ms = 0;                                // backbone + coarse to fine
+  double decoder_ms = 0;                              // key selection and the plane decoder
+  double total_ms = 0;                                // backbone + coarse to fine + decoder
 };
 
 struct RunOptions {
@@ -79,6 +82,13 @@ struct FragmentOutputs {
   Tensor offset;     // (N, 1) f32 plane offset
   Tensor center;     // (N, 3) f32 offset from the voxel to its plane's centre
   Tensor embedding;  // (N, C_ξ) f32 voxel embedding ξ (the plane decoder's keys)
+  Tensor positions;  // (N, 3) f32 the finest voxels' positions in metres: grid origin + coords · voxel size
+  // The decoder's keys: rows of the finest level with occupancy probability >= the decoder's key
+  // threshold, capped (host/decoder/key_selection.h); empty when no voxel qualifies.
+  std::vector<int32_t> key_rows;
+  // The plane decoder's predictions over the N finest voxels (deep supervision: one per layer, plus the
+  // raw queries') and its output query embeddings; no predictions when key_rows is empty.
+  decoder::DecoderOutputs decoder;
 };
 
 // The backbone's three maps of in.images turned into the coarse-to-fine pass's level images (coarsest
@@ -95,10 +105,15 @@ FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const F
                            const std::vector<nn::LevelImages>& images, const RunOptions& options,
                            nn::Tape* tape = nullptr);
 
+// The plane decoder on the finest level of `out` (fills positions, key_rows and decoder; submits and
+// waits). Keys are drawn with `seed`; in.track_queries join the learned queries.
+void run_decoder(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in, uint64_t seed,
+                 FragmentOutputs& out, nn::Tape* tape = nullptr);
+
 // The whole fragment: sets the model's mode (train / eval), runs the backbone, the coarse-to-fine volume
-// and returns the finest level's predictions. With a tape (train mode only; the tape should track
-// model.arena()), the backward of every stage is recorded; call tape->backward on a loss of the outputs.
-// Throws Error on inputs that do not fit the model (image size, views, grid).
+// and the plane decoder, and returns the finest level's predictions. With a tape (train mode only; the tape
+// should track model.arena()), the backward of every stage is recorded; call tape->backward on a loss of the
+// outputs. Throws Error on inputs that do not fit the model (image size, views, grid).
 FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const FragmentInputs& in,
                              const RunOptions& options = {}, nn::Tape* tape = nullptr);
 

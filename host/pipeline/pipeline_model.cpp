@@ -31,10 +31,12 @@ void PipelineConfig::validate(const std::string& source) const {
     throw Error(source + ": the U-Net's input_channels must be [" + w +
                 "] behind this backbone (2·C + 2 at level 0, c4 of the level before + 2·C + 2 after)");
   }
+  decoder.validate(source + " decoder");
+  decoder.check_unet(volume, source + " decoder");
 }
 
 nlohmann::json PipelineConfig::to_json() const {
-  return {{"backbone", backbone.to_json()}, {"volume", volume.to_json()}};
+  return {{"backbone", backbone.to_json()}, {"volume", volume.to_json()}, {"decoder", decoder.to_json()}};
 }
 
 PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::string& source) {
@@ -45,8 +47,10 @@ PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::str
       c.backbone = backbone::MnasFpnConfig::from_json(value, source + " backbone");
     else if (key == "volume")
       c.volume = volume_net::SparseUNetConfig::from_json(value, source + " volume");
+    else if (key == "decoder")
+      c.decoder = decoder::PlaneDecoderConfig::from_json(value, source + " decoder");
     else
-      throw Error(source + ": unknown field \"" + key + "\" (backbone, volume)");
+      throw Error(source + ": unknown field \"" + key + "\" (backbone, volume, decoder)");
   }
   c.validate(source);
   return c;
@@ -60,10 +64,17 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
   } else if (name == "tiny") {
     c.backbone = backbone::MnasFpnConfig{0.25, 48, 64};
     c.volume = volume_net::SparseUNetConfig::tiny();
+    c.decoder.hidden = 24;
+    c.decoder.heads = 2;
+    c.decoder.layers = 2;
+    c.decoder.queries = 8;
+    c.decoder.ffn = 32;
+    c.decoder.key_cap = 2048;
   } else {
     throw Error("pipeline config: unknown preset '" + name + "' (choose small or tiny)");
   }
   c.volume.input_channels = level_input_channels(c.backbone, c.volume);
+  c.decoder.embedding_channels = c.volume.embedding_channels;
   c.validate("pipeline preset " + name);
   return c;
 }
@@ -72,6 +83,7 @@ PipelineModel::PipelineModel(const PipelineConfig& config) : config_(config) {
   config_.validate("pipeline model");
   backbone_ = &add_module<backbone::MnasFpn>("backbone2d", config_.backbone);
   volume_ = &add_module<volume_net::SparseVoxelNet>("fragment_net", config_.volume);
+  decoder_ = &add_module<decoder::PlaneDecoder>("plane_decoder", config_.decoder);
 }
 
 nn::CheckpointInfo PipelineModel::load(const std::string& path) {

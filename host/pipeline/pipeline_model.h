@@ -2,8 +2,8 @@
 // MnasFpn) and the per-level sparse U-Net with its heads (host/volume_net SparseVoxelNet), in one module
 // tree so one arena, one tape and one safetensors checkpoint cover both. Parameter names: the backbone's
 // under "backbone2d." (PlanarRecon's state-dict prefix), the 3D network's under "fragment_net."
-// ("fragment_net.sp_convs.<l>...", "fragment_net.occ_preds.<l>...", "fragment_net.normal_pred..."; the
-// plane decoder, once plugged in, adds its own child).
+// ("fragment_net.sp_convs.<l>...", "fragment_net.occ_preds.<l>...", "fragment_net.normal_pred..."), the
+// plane decoder's under "plane_decoder." ("plane_decoder.query_feat.weight", ...; host/decoder).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -13,6 +13,7 @@
 #include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/module.h"
 #include "host/backbone/mnasnet_fpn.h"
+#include "host/decoder/plane_decoder.h"
 #include "host/volume_net/sparse_unet.h"
 
 namespace uniplane::pipeline {
@@ -23,15 +24,17 @@ struct PipelineConfig {
   // Strides, keep threshold, min views, sampling conventions. caps and seed are set per run (pipeline.h
   // RunOptions), so those two fields are ignored here.
   nn::CoarseToFineOptions coarse_to_fine;
+  // The plane decoder; its embedding_channels must be the U-Net's embedding head width.
+  decoder::PlaneDecoderConfig decoder = decoder::PlaneDecoderConfig::small();
 
   // The U-Net's level inputs follow from the backbone (2·C + 2 at level 0, c4(l−1) + 2·C + 2 after);
   // throws Error when volume.input_channels disagree, or the levels and strides do not match.
   void validate(const std::string& source) const;
-  // {"backbone": {...}, "volume": {...}}; the coarse-to-fine options are the defaults.
+  // {"backbone": {...}, "volume": {...}, "decoder": {...}}; the coarse-to-fine options are the defaults.
   nlohmann::json to_json() const;
   static PipelineConfig from_json(const nlohmann::json& j, const std::string& source);
-  // "small": the small backbone (320x240) with the paper U-Net; "tiny": a 64x48 backbone with the tiny
-  // U-Net (its input channels derived), for tests.
+  // "small": the small backbone (320x240) with the paper U-Net and the small decoder; "tiny": a 64x48
+  // backbone with the tiny U-Net (its input channels derived) and a tiny decoder, for tests.
   static PipelineConfig preset(const std::string& name);
 };
 
@@ -46,6 +49,7 @@ class PipelineModel : public nn::Module {
   const PipelineConfig& config() const { return config_; }
   const backbone::MnasFpn& backbone() const { return *backbone_; }
   const volume_net::SparseVoxelNet& volume() const { return *volume_; }
+  const decoder::PlaneDecoder& decoder() const { return *decoder_; }
 
   // Parameters and buffers (backbone running statistics) from / to a safetensors checkpoint
   // (engine/nn/checkpoint.h; the config goes in the metadata). The model must be materialised.
@@ -56,6 +60,7 @@ class PipelineModel : public nn::Module {
   PipelineConfig config_;
   backbone::MnasFpn* backbone_;
   volume_net::SparseVoxelNet* volume_;
+  decoder::PlaneDecoder* decoder_;
 };
 
 }  // namespace uniplane::pipeline
