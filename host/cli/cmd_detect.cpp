@@ -15,6 +15,7 @@
 #include "engine/nn/safetensors.h"
 #include "engine/vk/error.h"
 #include "host/cli/commands.h"
+#include "host/cli/scene_mesh_options.h"
 #include "host/export/glb_writer.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
@@ -64,19 +65,9 @@ pipeline::PipelineConfig model_config(const DetectArgs& a) {
 }
 
 host::SceneReadOptions read_options(const DetectArgs& a) {
-  host::SceneReadOptions r;
-  if (!a.layout.empty()) {
-    r.layout = host::parse_layout(a.layout);
-    if (!r.layout) throw CLI::ValidationError("--layout", "unknown layout \"" + a.layout + "\"");
-  }
+  host::SceneReadOptions r = layout_read_options(a.layout, a.keep_world);
   r.intrinsics_file = a.intrinsics_file;
   r.tum_camera = a.tum_camera;
-  if (a.keep_world) {
-    r.up = Eigen::Vector3d::UnitZ();
-    r.use_gravity_file = false;
-    r.estimate_up = false;
-    r.floor = host::FloorMode::keep;
-  }
   return r;
 }
 

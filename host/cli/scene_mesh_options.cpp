@@ -28,12 +28,16 @@ host::SceneReadOptions scene_read_options(const SceneMeshArgs& a) {
   if (!(a.fusion.max_depth > 0)) throw CLI::ValidationError("--max-depth", "must be > 0");
   if (a.fusion.frame_step < 1) throw CLI::ValidationError("--frame-step", "must be >= 1");
   if (!(a.fusion.behind_voxels > 0)) throw CLI::ValidationError("--behind-voxels", "must be > 0");
+  return layout_read_options(a.layout, a.keep_world);
+}
+
+host::SceneReadOptions layout_read_options(const std::string& layout, bool keep_world) {
   host::SceneReadOptions r;
-  if (!a.layout.empty()) {
-    r.layout = host::parse_layout(a.layout);
-    if (!r.layout) throw CLI::ValidationError("--layout", "unknown layout \"" + a.layout + "\"");
+  if (!layout.empty()) {
+    r.layout = host::parse_layout(layout);
+    if (!r.layout) throw CLI::ValidationError("--layout", "unknown layout \"" + layout + "\"");
   }
-  if (a.keep_world) {
+  if (keep_world) {
     r.up = Eigen::Vector3d::UnitZ();
     r.use_gravity_file = false;
     r.estimate_up = false;

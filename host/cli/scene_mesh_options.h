@@ -20,5 +20,8 @@ struct SceneMeshArgs {
 void add_scene_mesh_options(CLI::App& cmd, SceneMeshArgs& a);
 // Checks the values; throws CLI::ValidationError naming the option.
 host::SceneReadOptions scene_read_options(const SceneMeshArgs& a);
+// The reading options every scene command shares: a forced --layout (CLI::ValidationError when unknown)
+// and --keep-world (the input world taken as z-up: no up estimation, no floor shift).
+host::SceneReadOptions layout_read_options(const std::string& layout, bool keep_world);
 
 }  // namespace uniplane::cli
