@@ -223,9 +223,19 @@ TEST_F(TrainingLosses, TermsMatchTheDoubleReferenceAndFiniteDifferences) {
     size_t index;
   };
   // Leaves: occupancy 0, 1; normal 2; offset 3; centre 4; class 5, 7 and mask 6, 8 of predictions 0, 1.
-  const std::vector<Probe> probes = {{0, 3}, {1, 50}, {2, 4},  {3, 6}, {4, 2},  {5, 1},
-                                     {5, 8}, {6, 7},  {6, 60}, {7, 9}, {8, 100}};
+  // Mask entries in the rows of matched queries (the only rows with a mask gradient) and of one other.
+  std::vector<Probe> probes = {{0, 3}, {1, 50}, {2, 4}, {3, 6}, {4, 2}, {5, 1}, {5, 8}, {7, 9}};
   ASSERT_EQ(d.leaves.size(), 9u);
+  for (int p = 0; p < kPreds; ++p) {
+    const auto& q = loss.matches[size_t(p)].query_of_gt;
+    for (int g = 0; g < kGt; ++g)
+      probes.push_back({size_t(6 + 2 * p), size_t(q[size_t(g)] * kN + 5 * g + 3)});
+    for (int r = 0; r < kQ; ++r)
+      if (loss.matches[size_t(p)].gt_of_query[size_t(r)] < 0) {
+        probes.push_back({size_t(6 + 2 * p), size_t(r * kN + 11)});
+        break;
+      }
+  }
   for (const Probe& pr : probes) {
     SCOPED_TRACE("leaf " + std::to_string(pr.leaf) + " [" + std::to_string(pr.index) + "]");
     const Tensor* g = tape.find_grad(d.leaves[pr.leaf]);
