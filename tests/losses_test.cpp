@@ -164,6 +164,46 @@ TEST_F(Losses, DiceOnSoftMasks) {
   }
 }
 
+// Cosine distance of row vectors, absolute (normals of free sign) and signed, on 1037 rows x 3 (two
+// pass-1 chunks of 1024 rows) and 7 rows x 5; the backward against central differences of the reference.
+// A zero row is defined (its norm clamped to eps: cosine 0, loss 1, gradient t / (eps |t|) · s = 0 for
+// the absolute form, whose sign at c = 0 is 0).
+TEST_F(Losses, CosineDistanceOfRows) {
+  nn::Rng rng(606);
+  for (const auto& [rows, cols] : {std::pair<int64_t, int64_t>{1037, 3}, {7, 5}})
+    for (bool absolute : {true, false}) {
+      SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(cols) + (absolute ? " absolute" : " signed"));
+      const auto xv = random_floats(rng, size_t(rows * cols), -2, 2);
+      const auto tv = random_floats(rng, size_t(rows * cols), -1, 1);
+      const Tensor x = Tensor::from(ctx(), {rows, cols}, xv, "x"),
+                   t = Tensor::from(ctx(), {rows, cols}, tv, "t");
+      const auto xd = widen(xv), td = widen(tv);
+      const ops::CosineOptions o{absolute, 1e-6f};
+      vk::Recorder rec(ctx());
+      const Tensor stats = ops::cosine_distance_forward(rec, x, t, o);
+      rec.submit_and_wait();
+      const double want = ref::cosine_distance(xd, td, rows, absolute, 1e-6);
+      EXPECT_NEAR(loss_of(stats), want, 1e-5 * want);
+      const auto g = ref::central_difference(xd, 1e-6, [&](const std::vector<double>& v) {
+        return ref::cosine_distance(v, td, rows, absolute, 1e-6);
+      });
+      check_backward(x, g, [&](vk::Recorder& r, const Tensor& dl, const ops::GradOut& dx) {
+        ops::cosine_distance_backward(r, x, t, o, dl, dx);
+      });
+    }
+  // A zero row: loss 1 for that row, a finite gradient.
+  const Tensor x = Tensor::from(ctx(), {2, 3}, std::vector<float>{0, 0, 0, 1, 0, 0}, "x");
+  const Tensor t = Tensor::from(ctx(), {2, 3}, std::vector<float>{0, 0, 1, 2, 0, 0}, "t");
+  const Tensor dloss = Tensor::from(ctx(), {1}, std::vector<float>{1.0f}, "dloss");
+  Tensor dx = Tensor::empty(ctx(), {2, 3}, DType::f32, "dx");
+  vk::Recorder rec(ctx());
+  const Tensor stats = ops::cosine_distance_forward(rec, x, t, {});
+  ops::cosine_distance_backward(rec, x, t, {}, dloss, {dx, false});
+  rec.submit_and_wait();
+  EXPECT_NEAR(loss_of(stats), 0.5, 1e-6);  // (1 + 0) / 2
+  for (float v : dx.download<float>()) EXPECT_EQ(v, 0.0f);
+}
+
 // Inputs over several pass-1 chunks (16384 elements, 1024 rows): the forwards against the references,
 // and dice's per-row sums (what its backward reads). f32 sums of ~4e4 terms: within 3e-5 relative.
 TEST_F(Losses, ForwardsOverSeveralChunks) {
@@ -239,6 +279,10 @@ TEST_F(Losses, BadInputsAreRejected) {
   EXPECT_THROW(ops::softmax_cross_entropy_forward(rec, a, y), Error);  // 2 targets for 3 rows
   EXPECT_THROW(ops::bce_with_logits_forward(rec, a, a, ops::BceOptions{0.0f}), Error);
   EXPECT_THROW(ops::dice_forward(rec, a, a, ops::DiceOptions{true, 0.0f}), Error);
+  EXPECT_THROW(ops::cosine_distance_forward(rec, a, b), Error);  // shapes differ
+  EXPECT_THROW(ops::cosine_distance_forward(rec, a.reshape({12}), a.reshape({12})),
+               Error);  // not rows x cols
+  EXPECT_THROW(ops::cosine_distance_forward(rec, a, a, ops::CosineOptions{true, 0.0f}), Error);
 }
 
 }  // namespace

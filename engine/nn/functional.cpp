@@ -96,6 +96,18 @@ Tensor dice_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& t
   return loss;
 }
 
+Tensor cosine_distance_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target,
+                            const ops::CosineOptions& options) {
+  const Tensor stats = ops::cosine_distance_forward(rec, x, target, options);
+  const Tensor loss = ops::loss_value(stats);
+  if (tape && tape->requires_grad(x))
+    tape->record("cosine_distance", {loss}, [=](vk::Recorder& r, Tape& t) {
+      ops::cosine_distance_backward(r, x, target, options, upstream(t, loss, "cosine_distance"),
+                                    target_of(r, t, x));
+    });
+  return loss;
+}
+
 Tensor weighted_sum(vk::Recorder& rec, Tape* tape, const Tensor& a, float wa, const Tensor& b, float wb) {
   const Tensor y = ops::weighted_sum_forward(rec, a, wa, b, wb);
   if (!tape) return y;

@@ -27,6 +27,9 @@ Tensor softmax_cross_entropy_loss(vk::Recorder& rec, Tape* tape, const Tensor& l
                                   const Tensor& class_weight = {});
 Tensor dice_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target,
                  const ops::DiceOptions& options = {});
+// mean_r 1 − |cos(x_r, t_r)| (or 1 − cos) of row vectors (ops::cosine_distance_forward).
+Tensor cosine_distance_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target,
+                            const ops::CosineOptions& options = {});
 
 // wa a + wb b of two one-element losses (chain for more terms); a and b may be the same tensor.
 Tensor weighted_sum(vk::Recorder& rec, Tape* tape, const Tensor& a, float wa, const Tensor& b, float wb);

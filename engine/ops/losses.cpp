@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "engine/ops/aliasing.h"
 #include "engine/ops/op_util.h"
@@ -233,6 +234,52 @@ void require_scalar(const Tensor& t, const char* what, const std::string& op) {
           std::string(what) + " must be one f32 value");
 }
 }  // namespace
+
+namespace {
+
+// rows, cols of a cosine pair (rank 2, one shape, cols in [1, 4096]).
+std::pair<uint32_t, uint32_t> check_cosine(const Tensor& x, const Tensor& t, const CosineOptions& o,
+                                           const std::string& op) {
+  check_pair(x, t, op);
+  require(x.rank() == 2 && x.dim(1) >= 1 && x.dim(1) <= 4096, op,
+          "input '" + x.name() + "' is " + shape_string(x.shape()) + ", expected rows x cols, cols <= 4096");
+  require(std::isfinite(o.eps) && o.eps > 0, op, "eps must be > 0");
+  return {checked_u32(x.dim(0), op, "row count"), uint32_t(x.dim(1))};
+}
+
+}  // namespace
+
+Tensor cosine_distance_forward(vk::Recorder& rec, const Tensor& x, const Tensor& target,
+                               const CosineOptions& options) {
+  const std::string op = "cosine_distance_forward";
+  const auto [rows, cols] = check_cosine(x, target, options, op);
+  const uint32_t parts = div_up(rows, kRowChunk);
+  Tensor partials = make_partials(x.context(), parts, "cosine");
+  struct {
+    uint32_t rows, cols, chunk;
+    float eps;
+  } push{rows, cols, kRowChunk, options.eps};
+  rec.dispatch(
+      pipeline(x.context(), "loss/cosine_forward", vk::SpecConstants().set(1, options.absolute ? 1u : 0u)),
+      {x.arg(), target.arg(), partials.arg()}, push, {parts, 1, 1},
+      {op, shape_string(x.shape()), 6.0 * rows * cols, 8.0 * rows * cols});
+  return finish(rec, partials, FinishMode::mean, parts, rows, 0, 4, "cosine");
+}
+
+void cosine_distance_backward(vk::Recorder& rec, const Tensor& x, const Tensor& target,
+                              const CosineOptions& options, const Tensor& dloss, const GradOut& dx) {
+  const std::string op = "cosine_distance_backward";
+  const auto [rows, cols] = check_cosine(x, target, options, op);
+  check_grad_args(x, dloss, dx, op);
+  struct {
+    uint32_t rows, cols, accumulate;
+    float eps;
+  } push{rows, cols, dx.accumulate ? 1u : 0u, options.eps};
+  rec.dispatch(
+      pipeline(x.context(), "loss/cosine_backward", vk::SpecConstants().set(1, options.absolute ? 1u : 0u)),
+      {x.arg(), target.arg(), dloss.arg(), dx.tensor.arg()}, push, grid_1d(rows),
+      {op, shape_string(x.shape()), 10.0 * rows * cols, 12.0 * rows * cols});
+}
 
 Tensor weighted_sum_forward(vk::Recorder& rec, const Tensor& a, float wa, const Tensor& b, float wb) {
   const std::string op = "weighted_sum";

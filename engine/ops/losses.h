@@ -55,6 +55,20 @@ Tensor dice_forward(vk::Recorder& rec, const Tensor& x, const Tensor& target,
 void dice_backward(vk::Recorder& rec, const Tensor& x, const Tensor& target, const DiceOptions& options,
                    const Tensor& stats, const Tensor& dloss, const GradOut& dx);
 
+// Cosine distance of row vectors x, t (rows x cols): mean_r 1 − |c_r| (absolute, e.g. plane normals
+// whose sign is free) or 1 − c_r, c_r = x_r·t_r / (max(|x_r|, eps) max(|t_r|, eps)) (torch's
+// cosine_similarity clamps the norms the same way). Backward: the gradient of c_r is orthogonal to x_r
+// (the loss ignores |x_r|); at c_r = 0 the absolute form takes the subgradient 0. The backward is one
+// invocation per row and loops over the columns (cols <= 4096).
+struct CosineOptions {
+  bool absolute = true;
+  float eps = 1e-6f;
+};
+Tensor cosine_distance_forward(vk::Recorder& rec, const Tensor& x, const Tensor& target,
+                               const CosineOptions& options = {});
+void cosine_distance_backward(vk::Recorder& rec, const Tensor& x, const Tensor& target,
+                              const CosineOptions& options, const Tensor& dloss, const GradOut& dx);
+
 // y = wa a + wb b for one-element losses (a weighted total of several losses, chained pairwise).
 Tensor weighted_sum_forward(vk::Recorder& rec, const Tensor& a, float wa, const Tensor& b, float wb);
 // da (+)= wa dy and db (+)= wb dy; either target may be undefined (not wanted). When a and b are the same

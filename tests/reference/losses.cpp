@@ -63,4 +63,22 @@ double dice(const std::vector<double>& x, const std::vector<double>& t, int64_t 
   return loss / double(rows);
 }
 
+double cosine_distance(const std::vector<double>& x, const std::vector<double>& t, int64_t rows,
+                       bool absolute, double eps) {
+  const size_t cols = x.size() / size_t(rows);
+  double loss = 0;
+  for (int64_t r = 0; r < rows; ++r) {
+    double xt = 0, xx = 0, tt = 0;
+    for (size_t j = 0; j < cols; ++j) {
+      const size_t i = size_t(r) * cols + j;
+      xt += x[i] * t[i];
+      xx += x[i] * x[i];
+      tt += t[i] * t[i];
+    }
+    const double c = xt / (std::max(std::sqrt(xx), eps) * std::max(std::sqrt(tt), eps));
+    loss += 1 - (absolute ? std::abs(c) : c);
+  }
+  return loss / double(rows);
+}
+
 }  // namespace uniplane::ref

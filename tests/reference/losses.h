@@ -15,6 +15,9 @@ double softmax_cross_entropy(const std::vector<double>& x, const std::vector<int
                              int64_t classes, const std::vector<double>& w);
 double dice(const std::vector<double>& x, const std::vector<double>& t, int64_t rows, bool from_logits,
             double smooth);
+// mean_r 1 − |c_r| (absolute) or 1 − c_r of rows x cols vectors, c_r = x·t / (max(|x|, eps) max(|t|, eps)).
+double cosine_distance(const std::vector<double>& x, const std::vector<double>& t, int64_t rows,
+                       bool absolute, double eps);
 
 // Central differences (h) of f at x, for every element.
 template <typename F>
