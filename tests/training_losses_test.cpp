@@ -1,9 +1,10 @@
 // The fragment losses (host/training/losses.h) on a small random case: two levels of 37 and 53 occupancy
 // logits, 29 finest voxels with GT planes 0..2 (and −1), two decoder predictions of 5 queries.
-//  - every term against a double evaluation of its formula (occupancy BCE with PlanarRecon's pos weight,
-//    MSE of the heads on the GT-plane voxels, class CE with the no-object weight, mask BCE and dice on the
-//    matched pairs, the matching as fragment_loss made it), and the weighted total; tolerance 1e-5
-//    relative (float shaders, fixed-order sums);
+//  - every term against a double evaluation of its formula (occupancy BCE with PlanarRecon's pos weight;
+//    1 − |cos| of the normal, MSE of the offset, its target signed by the predicted normal, and of the
+//    centre on the GT-plane voxels; class CE with the no-object weight; mask BCE and dice on the matched
+//    pairs, the matching as fragment_loss made it), and the weighted total; tolerance 1e-5 relative
+//    (float shaders, fixed-order sums);
 //  - the matching is the Hungarian optimum: no other assignment of GT planes to distinct queries has a
 //    lower cost (brute force over all 5·4·3 assignments);
 //  - central differences of the total (matching held fixed through fixed_matches, h = 1e-2 on logits of
@@ -116,14 +117,22 @@ tr::LossTerms reference(const Case& c, const std::vector<tr::Match>& matches, co
   for (int v = 0; v < kN; ++v) {
     if (c.t.plane[size_t(v)] < 0) continue;
     ++m;
-    so += std::pow(double(c.offset[size_t(v)]) - c.t.offset[size_t(v)], 2);
+    double at = 0, aa = 0, tt = 0;
     for (int a = 0; a < 3; ++a) {
       const size_t i = size_t(3 * v + a);
-      sn += std::pow(double(c.normal[i]) - c.t.normal[i], 2);
+      at += double(c.normal[i]) * c.t.normal[i];
+      aa += double(c.normal[i]) * c.normal[i];
+      tt += double(c.t.normal[i]) * c.t.normal[i];
+    }
+    sn += 1 - std::abs(at) / (std::sqrt(aa) * std::sqrt(tt));
+    const double sigma = at < 0 ? -1 : 1;  // the offset target follows the predicted normal's sign
+    so += std::pow(double(c.offset[size_t(v)]) - sigma * c.t.offset[size_t(v)], 2);
+    for (int a = 0; a < 3; ++a) {
+      const size_t i = size_t(3 * v + a);
       sc += std::pow(double(c.center[i]) - c.t.center[i], 2);
     }
   }
-  r.normal = sn / (3 * m);
+  r.normal = sn / m;
   r.offset = so / m;
   r.center = sc / (3 * m);
   r.total += o.normal_weight * r.normal + o.offset_weight * r.offset + o.center_weight * r.center;

@@ -12,10 +12,10 @@
 // (their voxels −1), the rest are numbered 0..Ngt−1 in increasing scene id (compact per fragment).
 //
 // Per GT-plane voxel (PlanarRecon's conventions, host/planes/planes_from_masks.h): normal = the plane's unit
-// n as the generator orients it (towards the side the surface is seen from: one sign per plane, so the
-// per-voxel regression has one answer); offset o = −(n·x + d) / offset_scale_m (the voxel's signed
-// distance is −s·o); centre = (centroid of the plane's GT voxels in this fragment) − x, metres. Voxels
-// without a plane get zeros (the losses only read GT-plane voxels).
+// n as the generator orients it (towards the side the surface is seen from: one sign per plane; losses.h
+// reads it sign-free and signs the offset target by the predicted normal); offset o = −(n·x + d) /
+// offset_scale_m (the voxel's signed distance is −s·o); centre = (centroid of the plane's GT voxels in this
+// fragment) − x, metres. Voxels without a plane get zeros (the losses only read GT-plane voxels).
 //
 // Occupancy per level: 1 for a level voxel occupied in FragmentInputs::occupancy at the level's stride,
 // else 0 (outside the fragment too), in the level's voxel order (CoarseToFineLevel::voxels).

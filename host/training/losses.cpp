@@ -91,10 +91,14 @@ FragmentLoss fragment_loss(vk::Context& ctx, vk::Recorder& rec, nn::Tape* tape, 
   // Plane parameters on the GT-plane voxels.
   std::vector<int32_t> rows;
   std::vector<float> normal, offset, center;
+  const std::vector<float> predicted_normal = n > 0 ? in.normal.download<float>() : std::vector<float>{};
   for (int64_t v = 0; v < n; ++v) {
     if (t.plane[size_t(v)] < 0) continue;
     rows.push_back(int32_t(v));
-    offset.push_back(t.offset[size_t(v)]);
+    double along = 0;  // â·n: the offset target follows the predicted normal's sign
+    for (size_t a = 0; a < 3; ++a)
+      along += double(predicted_normal[3 * size_t(v) + a]) * t.normal[3 * size_t(v) + a];
+    offset.push_back(along < 0 ? -t.offset[size_t(v)] : t.offset[size_t(v)]);
     for (size_t a = 0; a < 3; ++a) {
       normal.push_back(t.normal[3 * size_t(v) + a]);
       center.push_back(t.center[3 * size_t(v) + a]);
@@ -108,7 +112,10 @@ FragmentLoss fragment_loss(vk::Context& ctx, vk::Recorder& rec, nn::Tape* tape, 
       const Tensor picked = nn::gather_rows(rec, tape, pred, r);
       return nn::mse_loss(rec, tape, picked, Tensor::from(ctx, {m, cols}, target, name));
     };
-    loss.normal = term(in.normal, normal, 3, "normal_target");
+    const Tensor picked_normal = nn::gather_rows(rec, tape, in.normal, r);
+    loss.normal =
+        nn::cosine_distance_loss(rec, tape, picked_normal, Tensor::from(ctx, {m, 3}, normal, "normal_target"),
+                                 ops::CosineOptions{true, 1e-6f});
     loss.offset = term(in.offset, offset, 1, "offset_target");
     loss.center = term(in.center, center, 3, "center_target");
     accumulate(rec, tape, loss.total, loss.normal, o.normal_weight);

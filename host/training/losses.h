@@ -4,14 +4,17 @@
 //   occupancy    per level l: BCE with logits of the level's occupancy logits against its GT occupancy,
 //                pos_weight = occupancy_pos_factor · N_neg / N_pos (PlanarRecon's 1.5; 1 when a level has
 //                no positive or no negative voxel); a level without voxels adds nothing.
-//   plane params on the M finest voxels with a GT plane (rows gathered with nn::gather_rows):
-//                normal  MSE of the raw (unnormalised) prediction against the unit GT normal, which has one
-//                        sign per plane (fragment_targets.h). The engine has no tape-aware normalisation,
-//                        and this loss is minimised exactly at â = n (with |a| = 1; planes_from_masks
-//                        normalises anyway). PlanarRecon classifies 7 normal anchors + a residual instead.
-//                offset  MSE of o against −(n·x + d) / 0.12 (PlanarRecon: L1 of sign·ln(|·| + 1)).
+//   plane params on the M finest voxels with a GT plane (rows gathered with nn::gather_rows),
+//                means over the M voxels (and, for MSE, the components):
+//                normal  1 − |cos(a, n)| of the raw prediction a and the GT unit normal n: sign-free, as
+//                        planes_from_masks reads normals (any sign per voxel), and without the saddle a
+//                        signed 1 − cos has at a = −n (a near-antiparallel start stalls there). The cosine
+//                        ignores |a|. PlanarRecon classifies 7 normal anchors + a residual instead.
+//                offset  MSE of o against σ · (−(n·x + d) / 0.12), σ = sign(a·n) of the current prediction
+//                        (+1 at 0; detached, like the matching): the offset is measured along â, so it
+//                        flips with â (PlanarRecon: L1 of sign·ln(|·| + 1)).
 //                centre  MSE of c against centroid − x, metres (PlanarRecon: L1 + a cosine term).
-//                The engine's loss shaders have no L1; MSE is the stated substitute.
+//                The engine's loss shaders have no L1; MSE is the stated substitute for both.
 //   set loss     per decoder prediction (deep supervision: every layer and the raw queries'), Mask2Former:
 //                Hungarian matching on the host (matcher.h; cost class 2 · (−p) + 5 · BCE + 5 · dice on
 //                match.num_samples sampled voxels, seed match.seed + prediction index, the matching held
