@@ -1,0 +1,86 @@
+// Differentiable rasterization of bounded planes into posed pinhole views (UniPlane's refinement
+// renderer), forward and a deterministic backward to every plane parameter.
+//
+// Cameras: intrinsics (V, 4) f32 = fx, fy, cx, cy; cam_to_world (V, 4, 4) f32 row-major [R | t; 0 0 0 1],
+// OpenCV axes (x right, y down, z forward). Pixel (x, y) of an H x W view has its centre on the integer
+// coordinates (x, y); its ray starts at t and runs along R · ((x - cx) / fx, (y - cy) / fy, 1), so the ray
+// parameter of a hit is the camera z-depth.
+//
+// Planes (P of them, 1 <= P <= kMaxRasterPlanes), all f32:
+//   normals (P, 3) n, offsets (P) d: the plane n·x + d = 0, n used as given (callers keep it unit; the
+//     gradient is the one of the raw vector, chain through a normalisation yourself);
+//   centres (P, 3) c: the origin of the in-plane polar frame, a free parameter (the paper's plane centre;
+//     it need not lie on the plane, only its projection matters for r and θ);
+//   axes (P, 3) u: the primary in-plane axis, v = n × u; (a, b) = ((x - c)·u, (x - c)·v),
+//     r = |(a, b)|, θ = atan2(b, a) in [0, 2π);
+//   radii (P, K) f32, 1 <= K <= kMaxRasterBins: the boundary f_b as a radial function sampled at
+//     θ_k = 2πk / K, linearly interpolated in θ (periodic). Why samples, not the paper's MLP: the op stays
+//     exact and cheap, and an MLP f_b (or any other boundary model) is fitted on top by the caller through
+//     dL/dradii, evaluated at the fixed angles θ_k;
+//   colours (P, 3): one colour per plane (a colour function f_c(θ, r) goes on top in the same way, through
+//     per-pixel rendering of its samples; not in this op).
+// Per pixel: every plane whose |cos(ray, plane)| exceeds parallel_eps and whose hit lies beyond near is a
+// hit; hits are sorted by depth (ties by plane index) and composited front to back:
+//   α_i = σ((f_b(θ_i) - r_i) / τ),  T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i + T_N · background.
+// Outputs: colour (V, H, W, 3) f32; depth (V, H, W) f32 = the camera depth of the first hit with α > 0.5
+// (0 where none); front_id (V, H, W) i32 = that hit's plane index (-1 where none). Depth and id are not
+// differentiable (piecewise constant); both are optional.
+//
+// Backward (colour only): dL/d normals, offsets, centres, axes, radii, colours. The depth order of the hits
+// is piecewise constant and gets no gradient (the compositing makes coverage continuous; only the swap of
+// two planes' order at their intersection line is a discontinuity). Within kCentreRadius of a centre the
+// angle carries no gradient. Deterministic, no float atomics: pass 1 writes every pixel's contribution to
+// every plane (16 floats) for a chunk of pixels sized to options.record_budget_bytes, pass 2 sums blocks of
+// 1024 pixels per plane in pixel order, pass 3 sums the blocks per parameter in block order.
+// Limits: P <= kMaxRasterPlanes (the per-pixel insertion sort stays within llvmpipe's loop cap),
+// V·H·W < 2^26 pixels (the block count stays within the loop cap).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "engine/ops/linear.h"
+#include "engine/tensor.h"
+
+namespace uniplane::ops {
+
+constexpr int64_t kMaxRasterPlanes = 256;
+constexpr int64_t kMaxRasterBins = 256;
+
+struct RasterCameras {
+  Tensor intrinsics;    // (V, 4)
+  Tensor cam_to_world;  // (V, 4, 4)
+  int64_t height = 0, width = 0;
+};
+
+struct RasterPlanes {
+  Tensor normals, offsets, centres, axes, radii, colours;  // (P, 3), (P), (P, 3), (P, 3), (P, K), (P, 3)
+};
+
+struct PlaneRasterOptions {
+  float tau = 0.02f;           // boundary softness, in scene units (metres)
+  float near = 1e-3f;          // hits at ray parameter <= near are ignored
+  float parallel_eps = 1e-4f;  // rays with |cos(ray, normal)| <= this miss the plane
+  std::array<float, 3> background{0.0f, 0.0f, 0.0f};
+  uint64_t record_budget_bytes = uint64_t(64) << 20;  // backward pass-1 scratch per chunk
+};
+
+struct RasterOutputs {
+  Tensor colour;    // (V, H, W, 3), required
+  Tensor depth;     // (V, H, W) f32, optional
+  Tensor front_id;  // (V, H, W) i32, optional
+};
+
+void plane_raster(vk::Recorder& rec, const RasterCameras& cameras, const RasterPlanes& planes,
+                  const RasterOutputs& out, const PlaneRasterOptions& options = {});
+
+struct PlaneRasterGrads {
+  GradOut dnormals, doffsets, dcentres, daxes, dradii, dcolours;  // undefined tensors are not computed
+};
+
+// grad_colour (V, H, W, 3) is dL/dcolour; every defined gradient is overwritten or accumulated.
+void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, const RasterPlanes& planes,
+                           const Tensor& grad_colour, const PlaneRasterGrads& grads,
+                           const PlaneRasterOptions& options = {});
+
+}  // namespace uniplane::ops

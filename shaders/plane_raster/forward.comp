@@ -1,0 +1,46 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Forward: one invocation per pixel of every view. The pixel's ray meets every plane it is not parallel
+// to beyond near_t; the hits are sorted by depth and composited front to back,
+//   colour = Σ_i T_i α_i c_i + T_N · background,  T_i = Π_{j<i} (1 - α_j),  α_i = σ((f_b(θ_i) - r_i) / τ);
+// depth and front_id are the camera depth and index of the first hit with α > 0.5 (0 and -1 when none).
+#include "index.glsl"
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const uint MAX_PLANES = 1;
+layout(constant_id = 2) const bool WRITE_DEPTH = false;
+layout(constant_id = 3) const bool WRITE_ID = false;
+#include "raster_common.glsl"
+layout(std430, binding = 8) writeonly buffer Colour { float colour_out[]; };  // (V, H, W, 3)
+layout(std430, binding = 9) writeonly buffer Depth { float depth_out[]; };    // (V, H, W)
+layout(std430, binding = 10) writeonly buffer FrontId { int id_out[]; };      // (V, H, W)
+
+void main() {
+  const uint pix = global_index();
+  if (pix >= p.pixel_count) return;
+  vec3 o, dir;
+  pixel_ray(pix, o, dir);
+  const uint count = gather_hits(o, dir);
+  vec3 c = vec3(0.0);
+  float trans = 1.0, front_t = 0.0;
+  int front = -1;
+  for (uint k = 0u; k < count; ++k) {
+    const uint i = hit_id[k];
+    vec3 q;
+    float a, b, r, theta, w, slope;
+    uint k0;
+    polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
+    const float alpha = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
+    c += trans * alpha * plane_colour(i);
+    trans *= 1.0 - alpha;
+    if (front < 0 && alpha > 0.5) {
+      front = int(i);
+      front_t = hit_t[k];
+    }
+  }
+  c += trans * background();
+  colour_out[3u * pix] = c.x;
+  colour_out[3u * pix + 1u] = c.y;
+  colour_out[3u * pix + 2u] = c.z;
+  if (WRITE_DEPTH) depth_out[pix] = front_t;
+  if (WRITE_ID) id_out[pix] = front;
+}

@@ -1,0 +1,96 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
+// Backward, pass 1: one invocation per pixel of the chunk [pixel_begin, pixel_begin + pixel_count) writes
+// its gradient contribution to every plane: record (pixel, plane) = 16 floats
+//   dn (3), dd, dc (3), du (3), dcolour (3), d radius bin k0, d radius bin k0 + 1, k0 (uint bits),
+// zero for planes the ray does not hit. The hits are re-gathered and composited as in the forward; the
+// walk back to front uses R_i = colour behind hit i seen through the hits behind it,
+//   R_{N-1} = bg,  R_{i-1} = α_i c_i + (1 - α_i) R_i,
+// so dL/dα_i = T_i g·(c_i - R_i) and dL/dc_i = T_i α_i g without dividing by 1 - α_i. The depth order is
+// piecewise constant and carries no gradient.
+#include "index.glsl"
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const uint MAX_PLANES = 1;
+#include "raster_common.glsl"
+layout(std430, binding = 8) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
+layout(std430, binding = 9) writeonly buffer Records { float records[]; };       // (chunk, P, 16)
+
+float hit_alpha[MAX_PLANES];
+float hit_trans[MAX_PLANES];
+
+void main() {
+  const uint l = global_index();
+  if (l >= p.pixel_count) return;
+  const uint pix = p.pixel_begin + l;
+  const uint base = l * p.planes * 16u;
+  for (uint i = 0u; i < p.planes; ++i)
+    [[unroll]] for (uint c = 0u; c < 16u; ++c) records[base + 16u * i + c] = 0.0;
+  vec3 o, dir;
+  pixel_ray(pix, o, dir);
+  const uint count = gather_hits(o, dir);
+  float trans = 1.0;
+  for (uint k = 0u; k < count; ++k) {
+    const uint i = hit_id[k];
+    vec3 q;
+    float a, b, r, theta, w, slope;
+    uint k0;
+    polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
+    const float alpha = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
+    hit_alpha[k] = alpha;
+    hit_trans[k] = trans;
+    trans *= 1.0 - alpha;
+  }
+  const vec3 g = vec3(grad_colour[3u * pix], grad_colour[3u * pix + 1u], grad_colour[3u * pix + 2u]);
+  vec3 behind = background();
+  for (uint kk = count; kk > 0u; --kk) {
+    const uint k = kk - 1u, i = hit_id[k];
+    const float alpha = hit_alpha[k], tr = hit_trans[k], t = hit_t[k];
+    const vec3 col = plane_colour(i), n = plane_normal(i), u = plane_axis(i), v = cross(n, u);
+    const vec3 x = o + t * dir;
+    vec3 q;
+    float a, b, r, theta, w, slope;
+    uint k0;
+    polar(i, x, q, a, b, r, theta);
+    boundary_radius(i, theta, k0, w, slope);
+    const vec3 dcol = tr * alpha * g;
+    const float dalpha = tr * dot(g, col - behind);
+    behind = alpha * col + (1.0 - alpha) * behind;
+    const float dz = dalpha * alpha * (1.0 - alpha) / p.tau;  // dL/d(f_b - r)
+    // r and θ to the in-plane coordinates (a, b).
+    float ga = 0.0, gb = 0.0;
+    if (r > 0.0) {
+      ga = -dz * a / r;
+      gb = -dz * b / r;
+    }
+    if (r > kCentreRadius) {
+      const float dtheta = dz * slope / (r * r);
+      ga -= dtheta * b;
+      gb += dtheta * a;
+    }
+    // a = q·u, b = q·(n × u) = u·(q × n) = n·(u × q), q = x - c, x = o + t dir, t = -(n·o + d) / (n·dir).
+    const vec3 dq = ga * u + gb * v;
+    const vec3 du = ga * q + gb * cross(q, n);
+    const float den = dot(n, dir);
+    const float dt = dot(dq, dir);
+    const vec3 dn = gb * cross(u, q) - dt * x / den;
+    const float dd = -dt / den;
+    const uint rec = base + 16u * i;
+    records[rec] = dn.x;
+    records[rec + 1u] = dn.y;
+    records[rec + 2u] = dn.z;
+    records[rec + 3u] = dd;
+    records[rec + 4u] = -dq.x;
+    records[rec + 5u] = -dq.y;
+    records[rec + 6u] = -dq.z;
+    records[rec + 7u] = du.x;
+    records[rec + 8u] = du.y;
+    records[rec + 9u] = du.z;
+    records[rec + 10u] = dcol.x;
+    records[rec + 11u] = dcol.y;
+    records[rec + 12u] = dcol.z;
+    records[rec + 13u] = dz * (1.0 - w);
+    records[rec + 14u] = dz * w;
+    records[rec + 15u] = uintBitsToFloat(k0);
+  }
+}

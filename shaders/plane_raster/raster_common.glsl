@@ -1,0 +1,104 @@
+// Shared by the plane_raster shaders: the inputs, the push constants, the pixel ray, the ray-plane hit,
+// the in-plane polar coordinates and the radial boundary. Conventions: engine/ops/plane_raster.h.
+layout(std430, binding = 0) readonly buffer Intrinsics { float intrinsics[]; };  // (V, 4): fx, fy, cx, cy
+layout(std430, binding = 1) readonly buffer Poses { float poses[]; };            // (V, 4, 4) camera-to-world
+layout(std430, binding = 2) readonly buffer Normals { float normals[]; };        // (P, 3)
+layout(std430, binding = 3) readonly buffer Offsets { float offsets[]; };        // (P)
+layout(std430, binding = 4) readonly buffer Centres { float centres[]; };        // (P, 3)
+layout(std430, binding = 5) readonly buffer Axes { float axes[]; };              // (P, 3)
+layout(std430, binding = 6) readonly buffer Radii { float radii[]; };            // (P, K)
+layout(std430, binding = 7) readonly buffer Colours { float colours[]; };        // (P, 3)
+layout(push_constant) uniform Push {
+  uint views, height, width, planes, bins;
+  uint pixel_begin, pixel_count;  // the pixels of this dispatch (backward chunks; forward: all)
+  uint block_begin;               // the chunk's first block of BLOCK pixels (backward)
+  float tau, near_t, parallel_eps;
+  float bg_r, bg_g, bg_b;
+} p;
+
+const float kTwoPi = 6.283185307179586;
+const float kCentreRadius = 1e-6;  // below this distance to the centre the angle carries no gradient
+
+vec3 plane_normal(uint i) { return vec3(normals[3u * i], normals[3u * i + 1u], normals[3u * i + 2u]); }
+vec3 plane_centre(uint i) { return vec3(centres[3u * i], centres[3u * i + 1u], centres[3u * i + 2u]); }
+vec3 plane_axis(uint i) { return vec3(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u]); }
+vec3 plane_colour(uint i) { return vec3(colours[3u * i], colours[3u * i + 1u], colours[3u * i + 2u]); }
+vec3 background() { return vec3(p.bg_r, p.bg_g, p.bg_b); }
+
+// The ray of pixel `pix` (view-major, then row, then column): origin = camera centre, direction =
+// R · ((x - cx) / fx, (y - cy) / fy, 1), pixel centres on integer coordinates (OpenCV), so the ray
+// parameter of a hit is its camera z-depth.
+void pixel_ray(uint pix, out vec3 o, out vec3 dir) {
+  const uint hw = p.height * p.width, view = pix / hw, rem = pix - view * hw;
+  const uint y = rem / p.width, x = rem - y * p.width;
+  const uint a = 4u * view, m = 16u * view;
+  const vec3 dc = vec3((float(x) - intrinsics[a + 2u]) / intrinsics[a], (float(y) - intrinsics[a + 3u]) / intrinsics[a + 1u], 1.0);
+  dir = vec3(poses[m] * dc.x + poses[m + 1u] * dc.y + poses[m + 2u] * dc.z,
+             poses[m + 4u] * dc.x + poses[m + 5u] * dc.y + poses[m + 6u] * dc.z,
+             poses[m + 8u] * dc.x + poses[m + 9u] * dc.y + poses[m + 10u] * dc.z);
+  o = vec3(poses[m + 3u], poses[m + 7u], poses[m + 11u]);
+}
+
+// Ray parameter of the hit with plane i (n·x + d = 0); false when the ray is within parallel_eps (cosine)
+// of the plane or the hit is not beyond near_t.
+bool hit_plane(uint i, vec3 o, vec3 dir, out float t) {
+  const vec3 n = plane_normal(i);
+  const float den = dot(n, dir);
+  t = 0.0;
+  if (abs(den) <= p.parallel_eps * length(n) * length(dir)) return false;
+  t = -(dot(n, o) + offsets[i]) / den;
+  return t > p.near_t;
+}
+
+// Boundary radius at angle theta in [0, 2π): linear interpolation between bins k0 and k0 + 1 (mod K) of
+// the samples at θ_k = 2πk / K; slope = d radius / d theta, w = the weight of bin k0 + 1.
+float boundary_radius(uint i, float theta, out uint k0, out float w, out float slope) {
+  float s = theta * float(p.bins) / kTwoPi;
+  float f = floor(s);
+  w = s - f;
+  int k = int(f) % int(p.bins);
+  if (k < 0) k += int(p.bins);
+  k0 = uint(k);
+  const uint k1 = (k0 + 1u) % p.bins;
+  const float r0 = radii[i * p.bins + k0], r1 = radii[i * p.bins + k1];
+  slope = (r1 - r0) * float(p.bins) / kTwoPi;
+  return (1.0 - w) * r0 + w * r1;
+}
+
+// In-plane polar coordinates of the point x about the centre in the frame (u, v = n × u): r, theta in
+// [0, 2π), and the in-plane coordinates (a, b) = ((x - c)·u, (x - c)·v).
+void polar(uint i, vec3 x, out vec3 q, out float a, out float b, out float r, out float theta) {
+  const vec3 u = plane_axis(i), v = cross(plane_normal(i), u);
+  q = x - plane_centre(i);
+  a = dot(q, u);
+  b = dot(q, v);
+  r = sqrt(a * a + b * b);
+  theta = atan(b, a);
+  if (theta < 0.0) theta += kTwoPi;
+  if (theta >= kTwoPi) theta -= kTwoPi;
+}
+
+float sigmoid(float z) { return 1.0 / (1.0 + exp(-z)); }
+
+// The sorted hits of one pixel: ray parameters ascending, ties by plane index (insertion in plane order,
+// strict comparison).
+float hit_t[MAX_PLANES];
+uint hit_id[MAX_PLANES];
+
+uint gather_hits(vec3 o, vec3 dir) {
+  uint count = 0u;
+  for (uint i = 0u; i < p.planes; ++i) {
+    float t;
+    if (!hit_plane(i, o, dir, t)) continue;
+    uint j = count;
+    while (j > 0u && hit_t[j - 1u] > t) {
+      hit_t[j] = hit_t[j - 1u];
+      hit_id[j] = hit_id[j - 1u];
+      --j;
+    }
+    hit_t[j] = t;
+    hit_id[j] = i;
+    ++count;
+  }
+  return count;
+}

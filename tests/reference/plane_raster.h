@@ -1,0 +1,34 @@
+// Double-precision reference of ops::plane_raster (engine/ops/plane_raster.h): the same pixel rays, hit
+// rule (parallel cosine and near), depth order with ties by plane index, polar frame, interpolated radial
+// boundary and front-to-back compositing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace uniplane::ref {
+
+struct RasterScene {
+  int64_t views = 1, height = 1, width = 1, planes = 1, bins = 1;
+  std::vector<double> intrinsics;  // (V, 4)
+  std::vector<double> poses;       // (V, 4, 4) camera-to-world, row-major
+  std::vector<double> normals, offsets, centres, axes, radii, colours;
+  double tau = 0.02, near = 1e-3, parallel_eps = 1e-4;
+  std::array<double, 3> background{0, 0, 0};
+};
+
+struct RasterImage {
+  std::vector<double> colour;  // (V, H, W, 3)
+  std::vector<double> depth;   // (V, H, W): front hit (α > 0.5) depth, 0 where none
+  std::vector<int> front_id;   // (V, H, W): its plane, -1 where none
+  // (V, H, W): 1 where a float evaluation may disagree about the front hit: some hit has |α - 0.5| below
+  // the given margin before the front hit, or two consecutive hits lie within a relative depth margin.
+  std::vector<uint8_t> ambiguous;
+  std::vector<int> covering;      // (V, H, W): hits with α > 0.5 (2 or more: an occlusion)
+  std::vector<double> front_cos;  // (V, H, W): |cos(ray, normal)| of the front hit, 1 where none
+};
+
+RasterImage plane_raster(const RasterScene& s, double alpha_margin = 1e-3, double depth_margin = 2e-5);
+
+}  // namespace uniplane::ref
