@@ -3,6 +3,8 @@
 // message), and malformed or out-of-range tiles exit non-zero with one line naming the option and the rule.
 // `uniplane bench attention` on a tiny shape: both paths run and agree, a malformed shape is refused.
 // `uniplane bench decoder` with a tiny JSON config runs every pass; an unknown preset is refused.
+// `uniplane bench raster` on tiny odd sizes: every run printed, the forward agrees with the CPU peer; a
+// malformed size is refused.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -71,6 +73,23 @@ TEST(CliBench, AttentionTinyShape) {
   const auto bad = run_cli(UNIPLANE_CLI, "bench attention --shapes 16:2 --keys 301 --repeats 1");
   EXPECT_NE(bad.exit_code, 0) << bad.output;
   EXPECT_NE(bad.output.find("must be C:HEADS:NQ"), std::string::npos) << bad.output;
+}
+
+TEST(CliBench, RasterTinyRuns) {
+  const auto r = run_cli(UNIPLANE_CLI,
+                         "--validation --no-cache bench raster --views 2 --planes 3,7 --sizes 17x11,9x5 "
+                         "--bins 5 --repeats 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  size_t runs = 0;
+  for (size_t at = r.output.find(" of 374\n"); at != std::string::npos;
+       at = r.output.find(" of 374\n", at + 1))
+    ++runs;
+  EXPECT_EQ(runs, 2u) << r.output;  // 3 and 7 planes at 17x11, 2 views
+  EXPECT_NE(r.output.find("0 of 90\n"), std::string::npos) << r.output;
+  const auto bad = run_cli(UNIPLANE_CLI, "bench raster --sizes 17by11 --repeats 1");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
+  EXPECT_NE(bad.output.find("bench raster: size '17by11' is not WxH"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_poi
 void add_bench_bilinear(CLI::App& bench, GlobalOptions& g);     // cmd_bench_bilinear.cpp
 void add_bench_attention(CLI::App& bench, GlobalOptions& g);    // cmd_bench_attention.cpp
 void add_bench_decoder(CLI::App& bench, GlobalOptions& g);      // cmd_bench_decoder.cpp
+void add_bench_raster(CLI::App& bench, GlobalOptions& g);       // cmd_bench_raster.cpp
 
 namespace {
 
@@ -67,6 +68,7 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_bilinear(*bench, g);
   add_bench_attention(*bench, g);
   add_bench_decoder(*bench, g);
+  add_bench_raster(*bench, g);
 }
 
 }  // namespace uniplane::cli
