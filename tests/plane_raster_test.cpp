@@ -16,6 +16,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <string>
@@ -236,10 +238,12 @@ const ParamRef kParams[] = {
      &ops::PlaneRasterGrads::dcolours},
 };
 
+// Central differences of the first `first` entries of v (all by default).
 std::vector<double> central_differences(ref::RasterScene& rs, std::vector<double>& v,
-                                        const std::function<double(const ref::RasterImage&)>& loss) {
-  std::vector<double> g(v.size());
-  for (size_t i = 0; i < v.size(); ++i) {
+                                        const std::function<double(const ref::RasterImage&)>& loss,
+                                        size_t first = SIZE_MAX) {
+  std::vector<double> g(std::min(first, v.size()));
+  for (size_t i = 0; i < g.size(); ++i) {
     const double keep = v[i], step = 2e-6;
     v[i] = keep + step;
     const double lp = loss(ref::plane_raster(rs));
@@ -251,7 +255,8 @@ std::vector<double> central_differences(ref::RasterScene& rs, std::vector<double
   return g;
 }
 
-const std::vector<SceneShape> kGradShapes = {{1, 23, 37, 1, 5}, {3, 13, 17, 5, 8}, {1, 23, 37, 17, 6}};
+// 3 views of 17x23: 1173 pixels, two blocks of the backward's reduction.
+const std::vector<SceneShape> kGradShapes = {{1, 23, 37, 1, 5}, {3, 23, 17, 5, 8}, {1, 23, 37, 17, 6}};
 
 TEST_F(PlaneRaster, BackwardMatchesFiniteDifferences) {
   uint64_t seed = 21;
@@ -365,6 +370,38 @@ TEST_F(PlaneRaster, BackwardIsDeterministicAndAccumulates) {
     std::vector<double> want(first[k].size());
     for (size_t i = 0; i < want.size(); ++i) want[i] = double(first[k][i]) + double(initial[k][i]);
     EXPECT_TRUE(ref::all_close(summed[k], want, 1e-6, 1e-6));
+  }
+}
+
+// 131 planes (deep per-pixel sorts, many covering hits per pixel): the first planes' gradients against
+// central differences, and a one-block-per-chunk run bit-identical.
+TEST_F(PlaneRaster, ManyPlanesMatchFiniteDifferences) {
+  const SceneShape s{2, 17, 23, 131, 3};
+  Scene sc = make_scene(s, 61, 0.05f);
+  nn::Rng rng(62);
+  const auto wv = random_floats(rng, size_t(s.views * s.height * s.width * 3));
+  const DeviceScene d = upload(ctx(), sc);
+  const Tensor w = Tensor::from(ctx(), {s.views, s.height, s.width, 3}, wv, "grad_colour");
+  const auto got = run_backward(ctx(), d, w, sc.options, false, {});
+  ops::PlaneRasterOptions chunked = sc.options;
+  chunked.record_budget_bytes = 1;
+  const auto again = run_backward(ctx(), d, w, chunked, false, {});
+  ref::RasterScene rs = sc.reference();
+  const auto wd = widen(wv);
+  const auto loss = [&](const ref::RasterImage& im) {
+    double l = 0;
+    for (size_t i = 0; i < wd.size(); ++i) l += wd[i] * im.colour[i];
+    return l;
+  };
+  for (size_t k = 0; k < std::size(kParams); ++k) {
+    SCOPED_TRACE(kParams[k].name);
+    EXPECT_TRUE(bit_identical(got[k], again[k]));
+    // Planes 0-3: the wall, the floor, the plane behind the cameras (zero gradient) and a random one.
+    const size_t first = 4 * got[k].size() / size_t(s.planes);
+    const auto want = central_differences(rs, rs.*kParams[k].ref, loss, first);
+    EXPECT_GT(test::max_abs(want), 1e-2);
+    const std::vector<float> head(got[k].begin(), got[k].begin() + std::ptrdiff_t(first));
+    EXPECT_TRUE(ref::all_close(head, want, 3e-4 * test::max_abs(want), 1e-4));
   }
 }
 

@@ -75,17 +75,14 @@ Shape check_inputs(const RasterCameras& cam, const RasterPlanes& pl, const Plane
   require(std::isfinite(o.parallel_eps) && o.parallel_eps >= 0.0f && o.parallel_eps < 1.0f, kOp,
           "parallel_eps must lie in [0, 1)");
   const Shape s{v, cam.height, cam.width, p, k};
-  const uint64_t limit = loop_iteration_limit(cam.intrinsics.context().caps());
-  require(uint64_t(div_up(uint64_t(s.pixels()), kBlock)) + 64 <= limit && s.pixels() < (int64_t(1) << 31),
-          kOp,
-          std::to_string(s.pixels()) + " pixels exceed the backward's block loop on device '" +
-              cam.intrinsics.context().caps().name + "'");
+  require(s.pixels() < (int64_t(1) << 31), kOp,
+          std::to_string(s.pixels()) + " pixels: fewer than 2^31 are supported");
   return s;
 }
 
 Push push_of(const Shape& s, const PlaneRasterOptions& o, uint64_t begin, uint64_t count) {
   return {uint32_t(s.v),   uint32_t(s.h),   uint32_t(s.w),   uint32_t(s.p),
-          uint32_t(s.k),   uint32_t(begin), uint32_t(count), uint32_t(begin / kBlock),
+          uint32_t(s.k),   uint32_t(begin), uint32_t(count), 0u,
           o.tau,           o.near,          o.parallel_eps,  o.background[0],
           o.background[1], o.background[2]};
 }
@@ -95,9 +92,20 @@ std::string shape_text(const Shape& s) {
          shape_string({s.v, s.h, s.w});
 }
 
-std::vector<vk::Arg> input_args(const RasterCameras& cam, const RasterPlanes& pl) {
-  return {cam.intrinsics.arg(), cam.cam_to_world.arg(), pl.normals.arg(), pl.offsets.arg(),
-          pl.centres.arg(),     pl.axes.arg(),          pl.radii.arg(),   pl.colours.arg()};
+// reach (P) = the largest radius sample of each plane (plane_reach.comp), for the hit culling.
+Tensor plane_reach(vk::Recorder& rec, const RasterPlanes& pl, const Shape& s) {
+  vk::Context& ctx = pl.radii.context();
+  const Tensor reach = Tensor::empty(ctx, {s.p}, DType::f32, "plane_raster_reach");
+  const struct { uint32_t planes, bins; } push{uint32_t(s.p), uint32_t(s.k)};
+  rec.dispatch(ctx.pipelines().get("plane_raster/plane_reach", vk::SpecConstants().set(0, kLocal1D)),
+               {pl.radii.arg(), reach.arg()}, push, grid_1d(uint64_t(s.p)),
+               {"plane_raster_reach", shape_text(s), double(s.p * s.k), 4.0 * double(s.p * (s.k + 1))});
+  return reach;
+}
+
+std::vector<vk::Arg> input_args(const RasterCameras& cam, const RasterPlanes& pl, const Tensor& reach) {
+  return {cam.intrinsics.arg(), cam.cam_to_world.arg(), pl.normals.arg(), pl.offsets.arg(), pl.centres.arg(),
+          pl.axes.arg(),        pl.radii.arg(),         pl.colours.arg(), reach.arg()};
 }
 
 // Input bytes read per pixel: every plane's parameters once (uniform across the pixels of a dispatch).
@@ -129,15 +137,16 @@ void plane_raster(vk::Recorder& rec, const RasterCameras& cameras, const RasterP
                                                                      .set(1, uint32_t(s.p))
                                                                      .set_bool(2, out.depth.defined())
                                                                      .set_bool(3, out.front_id.defined()));
-  auto args = input_args(cameras, planes);
+  auto args = input_args(cameras, planes, plane_reach(rec, planes, s));
   args.push_back(out.colour.arg());
   args.push_back(out.depth.defined() ? out.depth.arg() : out.colour.arg());
   args.push_back(out.front_id.defined() ? out.front_id.arg() : out.colour.arg());
   const uint64_t pixels = uint64_t(s.pixels());
   const Push push = push_of(s, options, 0, pixels);
-  // Per (pixel, plane): the hit (~20 flops), polar frame and boundary (~40), compositing (~12).
+  // Per (pixel, plane): the hit and the cull test (~30 flops); the angle, boundary and compositing of the
+  // covering hits depend on the scene and are not counted.
   rec.dispatch(pipe, args, push, grid_1d(pixels),
-               {kOp, shape_text(s), double(pixels) * double(s.p) * 72.0,
+               {kOp, shape_text(s), double(pixels) * double(s.p) * 30.0,
                 plane_bytes(s) + double(pixels) * (12.0 + (out.depth.defined() ? 4 : 0) +
                                                    (out.front_id.defined() ? 4 : 0))});
 }
@@ -166,35 +175,43 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
   vk::Context& ctx = cameras.intrinsics.context();
   const uint64_t pixels = uint64_t(s.pixels());
   const uint64_t per_pixel = uint64_t(s.p) * kRecordFloats * 4;
-  const uint64_t chunk =
-      std::max<uint64_t>(kBlock, options.record_budget_bytes / per_pixel / kBlock * kBlock);
-  const uint64_t chunk_pixels = std::min<uint64_t>(chunk, div_up(pixels, kBlock) * uint64_t(kBlock));
-  const uint64_t blocks = div_up(pixels, kBlock), slots = 13 + uint64_t(s.k);
+  const uint64_t block = kBlock;
+  const uint64_t chunk = std::max<uint64_t>(block, options.record_budget_bytes / per_pixel / block * block);
+  const uint64_t chunk_pixels = std::min<uint64_t>(chunk, div_up(pixels, block) * block);
+  const uint64_t blocks = div_up(pixels, block), slots = 13 + uint64_t(s.k);
+  require(
+      blocks + 64 <= loop_iteration_limit(ctx.caps()), kOp,
+      shape_text(s) + ": too many pixels for the reduction's block loop on device '" + ctx.caps().name + "'");
   const Tensor records =
       Tensor::empty(ctx, {int64_t(chunk_pixels * s.p * kRecordFloats)}, DType::f32, "plane_raster_records");
+  const Tensor slot_of =
+      Tensor::empty(ctx, {int64_t(chunk_pixels * s.p)}, DType::u32, "plane_raster_slot_of");
   const Tensor partials =
       Tensor::empty(ctx, {int64_t(blocks * s.p * slots)}, DType::f32, "plane_raster_partials");
   const auto& records_pipe = ctx.pipelines().get("plane_raster/grad_records",
                                                  vk::SpecConstants().set(0, kLocal1D).set(1, uint32_t(s.p)));
   const auto& partials_pipe =
       ctx.pipelines().get("plane_raster/grad_partials",
-                          vk::SpecConstants().set(0, kLocal1D).set(1, kBlock).set(2, uint32_t(s.k)));
+                          vk::SpecConstants().set(0, kLocal1D).set(1, uint32_t(block)).set(2, uint32_t(s.k)));
   const std::string shape = shape_text(s);
-  auto args = input_args(cameras, planes);
+  auto args = input_args(cameras, planes, plane_reach(rec, planes, s));
   args.push_back(grad_colour.arg());
   args.push_back(records.arg());
+  args.push_back(slot_of.arg());
   for (uint64_t begin = 0; begin < pixels; begin += chunk_pixels) {
     const uint64_t count = std::min(chunk_pixels, pixels - begin);
-    const Push push = push_of(s, options, begin, count);
-    // Per (pixel, plane): the forward's work twice and the chain rule (~90 flops); the records written.
+    Push push = push_of(s, options, begin, count);
+    push.block_begin = uint32_t(begin / block);
+    // Per (pixel, plane): the hit test and cull (~30 flops). The records (16 floats per covering hit)
+    // depend on the scene and are not counted: bytes are the inputs, grad_colour and slot_of.
     rec.dispatch(records_pipe, args, push, grid_1d(count),
-                 {"plane_raster_grad_records", shape, double(count) * double(s.p) * 234.0,
-                  plane_bytes(s) + 12.0 * double(count) + 4.0 * kRecordFloats * double(count) * double(s.p)});
-    const uint64_t chunk_blocks = div_up(count, kBlock);
-    rec.dispatch(
-        partials_pipe, {records.arg(), partials.arg()}, push, grid_1d(chunk_blocks * s.p),
-        {"plane_raster_grad_partials", shape, 15.0 * double(count) * double(s.p),
-         4.0 * kRecordFloats * double(count) * double(s.p) + 4.0 * double(chunk_blocks * s.p * slots)});
+                 {"plane_raster_grad_records", shape, double(count) * double(s.p) * 30.0,
+                  plane_bytes(s) + 12.0 * double(count) + 4.0 * double(count) * double(s.p)});
+    const uint64_t chunk_blocks = div_up(count, block);
+    rec.dispatch(partials_pipe, {records.arg(), slot_of.arg(), partials.arg()}, push,
+                 grid_1d(chunk_blocks * s.p),
+                 {"plane_raster_grad_partials", shape, 0,
+                  4.0 * double(count) * double(s.p) + 4.0 * double(chunk_blocks * s.p * slots)});
   }
   const struct { uint32_t planes, bins, blocks; } rp{uint32_t(s.p), uint32_t(s.k), uint32_t(blocks)};
   const auto& reduce_pipe = ctx.pipelines().get(

@@ -21,7 +21,10 @@
 //     per-pixel rendering of its samples; not in this op).
 // Per pixel: every plane whose |cos(ray, plane)| exceeds parallel_eps and whose hit lies beyond near is a
 // hit; hits are sorted by depth (ties by plane index) and composited front to back:
-//   α_i = σ((f_b(θ_i) - r_i) / τ),  T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i + T_N · background.
+//   σ_i = σ((f_b(θ_i) - r_i) / τ),  α_i = max(σ_i - 1e-6, 0) / (1 - 1e-6)  (a coverage floor: continuous,
+//   and exactly 0 beyond max_k radii + 13.8·τ, so such hits are culled before the angle, the boundary and
+//   the sort; the per-pixel work scales with the planes that can cover the pixel),
+//   T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i + T_N · background.
 // Outputs: colour (V, H, W, 3) f32; depth (V, H, W) f32 = the camera depth of the first hit with α > 0.5
 // (0 where none); front_id (V, H, W) i32 = that hit's plane index (-1 where none). Depth and id are not
 // differentiable (piecewise constant); both are optional.
@@ -29,11 +32,13 @@
 // Backward (colour only): dL/d normals, offsets, centres, axes, radii, colours. The depth order of the hits
 // is piecewise constant and gets no gradient (the compositing makes coverage continuous; only the swap of
 // two planes' order at their intersection line is a discontinuity). Within kCentreRadius of a centre the
-// angle carries no gradient. Deterministic, no float atomics: pass 1 writes every pixel's contribution to
-// every plane (16 floats) for a chunk of pixels sized to options.record_budget_bytes, pass 2 sums blocks of
-// 1024 pixels per plane in pixel order, pass 3 sums the blocks per parameter in block order.
-// Limits: P <= kMaxRasterPlanes (the per-pixel insertion sort stays within llvmpipe's loop cap),
-// V·H·W < 2^26 pixels (the block count stays within the loop cap).
+// angle carries no gradient. Deterministic, no float atomics: pass 1 writes one record (16 floats) per
+// pixel and covering hit, and a (pixel, plane) slot table, for a chunk of pixels sized to
+// options.record_budget_bytes (room for P records per pixel); pass 2 sums each plane's records over a
+// block of 1024 pixels in pixel order; pass 3 sums the blocks per parameter in block order. Chunks hold
+// whole blocks, so the result does not depend on the budget.
+// Limits: P <= kMaxRasterPlanes (the per-pixel insertion sort stays within llvmpipe's loop cap); the
+// backward's block count V·H·W / 1024 within the loop cap (about 67M pixels on llvmpipe).
 #pragma once
 
 #include <array>

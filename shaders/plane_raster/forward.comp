@@ -10,9 +10,9 @@ layout(constant_id = 1) const uint MAX_PLANES = 1;
 layout(constant_id = 2) const bool WRITE_DEPTH = false;
 layout(constant_id = 3) const bool WRITE_ID = false;
 #include "raster_common.glsl"
-layout(std430, binding = 8) writeonly buffer Colour { float colour_out[]; };  // (V, H, W, 3)
-layout(std430, binding = 9) writeonly buffer Depth { float depth_out[]; };    // (V, H, W)
-layout(std430, binding = 10) writeonly buffer FrontId { int id_out[]; };      // (V, H, W)
+layout(std430, binding = 9) writeonly buffer Colour { float colour_out[]; };  // (V, H, W, 3)
+layout(std430, binding = 10) writeonly buffer Depth { float depth_out[]; };    // (V, H, W)
+layout(std430, binding = 11) writeonly buffer FrontId { int id_out[]; };      // (V, H, W)
 
 void main() {
   const uint pix = global_index();
@@ -29,7 +29,7 @@ void main() {
     float a, b, r, theta, w, slope;
     uint k0;
     polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
-    const float alpha = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
+    const float alpha = coverage(sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau));
     c += trans * alpha * plane_colour(i);
     trans *= 1.0 - alpha;
     if (front < 0 && alpha > 0.5) {

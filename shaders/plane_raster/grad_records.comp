@@ -1,11 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_control_flow_attributes : require
 // Backward, pass 1: one invocation per pixel of the chunk [pixel_begin, pixel_begin + pixel_count) writes
-// its gradient contribution to every plane: record (pixel, plane) = 16 floats
+// one record per hit with α > 0 at records (pixel, slot, 16 floats), slots from 0 in back-to-front order:
 //   dn (3), dd, dc (3), du (3), dcolour (3), d radius bin k0, d radius bin k0 + 1, k0 (uint bits),
-// zero for planes the ray does not hit. The hits are re-gathered and composited as in the forward; the
-// walk back to front uses R_i = colour behind hit i seen through the hits behind it,
+// and slot_of (pixel, plane) = that plane's slot, or 0xffffffff where it has no record.
+// Hits are re-gathered and composited as in the forward; the walk back to front uses R_i, the colour
+// behind hit i seen through the hits behind it,
 //   R_{N-1} = bg,  R_{i-1} = α_i c_i + (1 - α_i) R_i,
 // so dL/dα_i = T_i g·(c_i - R_i) and dL/dc_i = T_i α_i g without dividing by 1 - α_i. The depth order is
 // piecewise constant and carries no gradient.
@@ -13,8 +13,9 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MAX_PLANES = 1;
 #include "raster_common.glsl"
-layout(std430, binding = 8) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
-layout(std430, binding = 9) writeonly buffer Records { float records[]; };       // (chunk, P, 16)
+layout(std430, binding = 9) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
+layout(std430, binding = 10) writeonly buffer Records { float records[]; };      // (chunk, P, 16)
+layout(std430, binding = 11) writeonly buffer SlotOf { uint slot_of[]; };        // (chunk, P)
 
 float hit_alpha[MAX_PLANES];
 float hit_trans[MAX_PLANES];
@@ -23,9 +24,7 @@ void main() {
   const uint l = global_index();
   if (l >= p.pixel_count) return;
   const uint pix = p.pixel_begin + l;
-  const uint base = l * p.planes * 16u;
-  for (uint i = 0u; i < p.planes; ++i)
-    [[unroll]] for (uint c = 0u; c < 16u; ++c) records[base + 16u * i + c] = 0.0;
+  for (uint i = 0u; i < p.planes; ++i) slot_of[l * p.planes + i] = 0xffffffffu;
   vec3 o, dir;
   pixel_ray(pix, o, dir);
   const uint count = gather_hits(o, dir);
@@ -36,27 +35,29 @@ void main() {
     float a, b, r, theta, w, slope;
     uint k0;
     polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
-    const float alpha = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
+    const float alpha = coverage(sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau));
     hit_alpha[k] = alpha;
     hit_trans[k] = trans;
     trans *= 1.0 - alpha;
   }
   const vec3 g = vec3(grad_colour[3u * pix], grad_colour[3u * pix + 1u], grad_colour[3u * pix + 2u]);
   vec3 behind = background();
+  uint written = 0u;
   for (uint kk = count; kk > 0u; --kk) {
     const uint k = kk - 1u, i = hit_id[k];
     const float alpha = hit_alpha[k], tr = hit_trans[k], t = hit_t[k];
+    if (alpha <= 0.0) continue;  // below the coverage floor: no colour, no gradient, nothing behind changes
     const vec3 col = plane_colour(i), n = plane_normal(i), u = plane_axis(i), v = cross(n, u);
     const vec3 x = o + t * dir;
     vec3 q;
     float a, b, r, theta, w, slope;
     uint k0;
     polar(i, x, q, a, b, r, theta);
-    boundary_radius(i, theta, k0, w, slope);
+    const float sig = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
     const vec3 dcol = tr * alpha * g;
     const float dalpha = tr * dot(g, col - behind);
     behind = alpha * col + (1.0 - alpha) * behind;
-    const float dz = dalpha * alpha * (1.0 - alpha) / p.tau;  // dL/d(f_b - r)
+    const float dz = dalpha * sig * (1.0 - sig) / ((1.0 - kAlphaFloor) * p.tau);  // dL/d(f_b - r)
     // r and θ to the in-plane coordinates (a, b).
     float ga = 0.0, gb = 0.0;
     if (r > 0.0) {
@@ -75,7 +76,7 @@ void main() {
     const float dt = dot(dq, dir);
     const vec3 dn = gb * cross(u, q) - dt * x / den;
     const float dd = -dt / den;
-    const uint rec = base + 16u * i;
+    const uint rec = (l * p.planes + written) * 16u;
     records[rec] = dn.x;
     records[rec + 1u] = dn.y;
     records[rec + 2u] = dn.z;
@@ -92,5 +93,7 @@ void main() {
     records[rec + 13u] = dz * (1.0 - w);
     records[rec + 14u] = dz * w;
     records[rec + 15u] = uintBitsToFloat(k0);
+    slot_of[l * p.planes + i] = written;
+    ++written;
   }
 }

@@ -8,6 +8,7 @@ layout(std430, binding = 4) readonly buffer Centres { float centres[]; };       
 layout(std430, binding = 5) readonly buffer Axes { float axes[]; };              // (P, 3)
 layout(std430, binding = 6) readonly buffer Radii { float radii[]; };            // (P, K)
 layout(std430, binding = 7) readonly buffer Colours { float colours[]; };        // (P, 3)
+layout(std430, binding = 8) readonly buffer Reach { float reach[]; };            // (P): max_k radii
 layout(push_constant) uniform Push {
   uint views, height, width, planes, bins;
   uint pixel_begin, pixel_count;  // the pixels of this dispatch (backward chunks; forward: all)
@@ -18,6 +19,11 @@ layout(push_constant) uniform Push {
 
 const float kTwoPi = 6.283185307179586;
 const float kCentreRadius = 1e-6;  // below this distance to the centre the angle carries no gradient
+// Coverage floor: α = max(σ(z) - kAlphaFloor, 0) / (1 - kAlphaFloor), continuous, exactly 0 for
+// z <= -kCullZ = -ln((1 - kAlphaFloor) / kAlphaFloor), so hits farther than reach + kCullZ·τ from the
+// centre are dropped before the angle, the boundary and the sort.
+const float kAlphaFloor = 1e-6;
+const float kCullZ = 13.815509557963773;
 
 vec3 plane_normal(uint i) { return vec3(normals[3u * i], normals[3u * i + 1u], normals[3u * i + 2u]); }
 vec3 plane_centre(uint i) { return vec3(centres[3u * i], centres[3u * i + 1u], centres[3u * i + 2u]); }
@@ -79,9 +85,10 @@ void polar(uint i, vec3 x, out vec3 q, out float a, out float b, out float r, ou
 }
 
 float sigmoid(float z) { return 1.0 / (1.0 + exp(-z)); }
+float coverage(float sig) { return max(sig - kAlphaFloor, 0.0) / (1.0 - kAlphaFloor); }
 
-// The sorted hits of one pixel: ray parameters ascending, ties by plane index (insertion in plane order,
-// strict comparison).
+// The sorted hits of one pixel that can cover it (within reach + kCullZ·τ of their centre): ray
+// parameters ascending, ties by plane index (insertion in plane order, strict comparison).
 float hit_t[MAX_PLANES];
 uint hit_id[MAX_PLANES];
 
@@ -90,6 +97,10 @@ uint gather_hits(vec3 o, vec3 dir) {
   for (uint i = 0u; i < p.planes; ++i) {
     float t;
     if (!hit_plane(i, o, dir, t)) continue;
+    const vec3 u = plane_axis(i), q = o + t * dir - plane_centre(i);
+    const float a = dot(q, u), b = dot(q, cross(plane_normal(i), u));
+    const float limit = max(reach[i] + kCullZ * p.tau, 0.0);
+    if (a * a + b * b >= limit * limit) continue;
     uint j = count;
     while (j > 0u && hit_t[j - 1u] > t) {
       hit_t[j] = hit_t[j - 1u];

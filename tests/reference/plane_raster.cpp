@@ -65,7 +65,8 @@ RasterImage plane_raster(const RasterScene& s, double alpha_margin, double depth
       const double sb = theta * double(s.bins) / two_pi, f = std::floor(sb), w = sb - f;
       const int64_t k0 = ((int64_t(f) % s.bins) + s.bins) % s.bins, k1 = (k0 + 1) % s.bins;
       const double rb = (1 - w) * s.radii[size_t(i * s.bins + k0)] + w * s.radii[size_t(i * s.bins + k1)];
-      const double alpha = 1 / (1 + std::exp(-(rb - r) / s.tau));
+      const double sig = 1 / (1 + std::exp(-(rb - r) / s.tau));
+      const double alpha = std::max(sig - kRasterAlphaFloor, 0.0) / (1 - kRasterAlphaFloor);
       c += trans * alpha * vec3(s.colours, i);
       trans *= 1 - alpha;
       if (h + 1 < hits.size() && hits[h + 1].t - hits[h].t <= depth_margin * hits[h].t) ambiguous = true;

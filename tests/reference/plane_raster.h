@@ -1,6 +1,7 @@
 // Double-precision reference of ops::plane_raster (engine/ops/plane_raster.h): the same pixel rays, hit
 // rule (parallel cosine and near), depth order with ties by plane index, polar frame, interpolated radial
-// boundary and front-to-back compositing.
+// boundary, coverage floor and front-to-back compositing (without the op's culling, which only skips
+// hits whose α is exactly 0).
 #pragma once
 
 #include <array>
@@ -8,6 +9,9 @@
 #include <vector>
 
 namespace uniplane::ref {
+
+// The op's coverage floor: α = max(σ - floor, 0) / (1 - floor).
+constexpr double kRasterAlphaFloor = 1e-6;
 
 struct RasterScene {
   int64_t views = 1, height = 1, width = 1, planes = 1, bins = 1;

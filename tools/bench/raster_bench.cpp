@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/ops/plane_raster.h"
@@ -156,12 +157,28 @@ int run_raster_bench(vk::Context& ctx, const RasterBenchOptions& o, std::ostream
       else
         out << "       -        -     -";
       out << " | " << mismatched << " of " << pixels << "\n";
+      if (o.backward) {
+        // Summed per dispatch name (the backward runs pass 1 and 2 once per chunk).
+        std::vector<std::pair<std::string, double>> by_name;
+        for (const auto& [name, ms] : bwd.last) {
+          auto it =
+              std::find_if(by_name.begin(), by_name.end(), [&](const auto& e) { return e.first == name; });
+          if (it == by_name.end())
+            by_name.emplace_back(name, ms);
+          else
+            it->second += ms;
+        }
+        out << "                  backward, last repeat (ms):";
+        for (const auto& [name, ms] : by_name) out << " " << name << " " << fmt("%.2f", ms);
+        out << "\n";
+      }
     }
   }
   out << "  ms = summed kernel time (median); ratio = CPU peer ms / shader forward ms (> 1: the shader is "
          "faster);"
-         " FLOPs and bytes as the op declares them (backward: per-pixel records, block partials and the"
-         " fixed-order reduction; the records dominate the bytes)\n";
+         " FLOPs and bytes as the op declares them (only the scene-independent part: the hit"
+         " and cull tests, the inputs and outputs; covering hits and the backward's records are not "
+         "counted)\n";
   return ok ? 0 : 1;
 }
 
