@@ -3,7 +3,8 @@
 // at grazing angles, a plane behind the cameras, tilted random planes with off-plane centres that occlude
 // one another, and background pixels that hit no plane. Gradients of every parameter kind against central
 // finite differences of the double reference (ops path and tape path), bit-identical repeats and chunkings,
-// accumulation, and refused shapes.
+// accumulation, and refused shapes. The reference applies the coverage floor but culls nothing, so the
+// comparisons also check the op's culling of hits beyond reach.
 //
 // Tolerances. Forward (τ = 0.02): colour atol 1e-4 — float rays and polar coordinates err by ~1e-6 of the
 // scene scale (metres), amplified by dα/dr <= 1/(4τ) = 12.5 over a few hits; ids and depths exact / 1e-4

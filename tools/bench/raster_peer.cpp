@@ -1,5 +1,6 @@
 #include "tools/bench/raster_peer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -30,7 +31,14 @@ PeerRasterResult cpu_raster(const PeerRasterProblem& p, int repeats, int threads
   r.threads = threads;
   const int64_t hw = p.height * p.width, pixels = p.views * hw, P = p.planes, K = p.bins;
   r.colour.assign(size_t(3 * pixels), 0.0f);
-  constexpr float kTwoPi = 6.283185307179586f;
+  constexpr float kTwoPi = 6.283185307179586f, kAlphaFloor = 1e-6f, kCullZ = 13.815509557963773f;
+  // The op's cull: a hit farther than max_k radii + kCullZ·τ from the centre has α = 0 exactly.
+  std::vector<float> limit(static_cast<size_t>(P));
+  for (int64_t i = 0; i < P; ++i) {
+    float m = (*p.radii)[size_t(i * K)];
+    for (int64_t k = 1; k < K; ++k) m = std::max(m, (*p.radii)[size_t(i * K + k)]);
+    limit[size_t(i)] = std::max(m + kCullZ * p.tau, 0.0f);
+  }
   for (int rep = 0; rep <= repeats; ++rep) {  // repeat 0 is the warm-up
     const auto t0 = std::chrono::steady_clock::now();
     float* out = r.colour.data();
@@ -54,6 +62,10 @@ PeerRasterResult cpu_raster(const PeerRasterProblem& p, int repeats, int threads
           if (std::abs(den) <= p.parallel_eps * norm(n) * norm(dir)) continue;
           const float t = -(dot(n, o) + (*p.offsets)[size_t(i)]) / den;
           if (!(t > p.near)) continue;
+          const Vec3 u = at(*p.axes, i), c = at(*p.centres, i);
+          const Vec3 q{o.x + t * dir.x - c.x, o.y + t * dir.y - c.y, o.z + t * dir.z - c.z};
+          const float a = dot(q, u), b = dot(q, cross(n, u)), lim = limit[size_t(i)];
+          if (a * a + b * b >= lim * lim) continue;
           int64_t j = count;
           while (j > 0 && ts[size_t(j - 1)] > t) {
             ts[size_t(j)] = ts[size_t(j - 1)];
@@ -77,7 +89,8 @@ PeerRasterResult cpu_raster(const PeerRasterProblem& p, int repeats, int threads
           const int64_t k0 = ((int64_t(f) % K) + K) % K, k1 = (k0 + 1) % K;
           const float* rad = &(*p.radii)[size_t(i * K)];
           const float rb = (1 - w) * rad[k0] + w * rad[k1];
-          const float alpha = 1.0f / (1.0f + std::exp(-(rb - rr) / p.tau));
+          const float sig = 1.0f / (1.0f + std::exp(-(rb - rr) / p.tau));
+          const float alpha = std::max(sig - kAlphaFloor, 0.0f) / (1.0f - kAlphaFloor);
           const Vec3 col = at(*p.colours, i);
           cr += trans * alpha * col.x;
           cg += trans * alpha * col.y;

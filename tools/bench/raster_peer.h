@@ -1,6 +1,7 @@
 // The CPU peer of `uniplane bench raster`: the plane rasterizer's forward (engine/ops/plane_raster.h) as a
 // plain float loop over pixels built for this CPU (raster_peer.cpp gets -O3 -march=native), parallelised
-// with OpenMP: the same rays, hit rule, insertion sort by depth and front-to-back compositing.
+// with OpenMP: the same rays, hit rule, cull by reach, coverage floor, insertion sort by depth and
+// front-to-back compositing.
 #pragma once
 
 #include <array>
