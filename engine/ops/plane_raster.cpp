@@ -18,6 +18,7 @@ namespace {
 constexpr const char* kOp = "plane_raster";
 constexpr uint32_t kBlock = 1024;       // pixels per pass-2 partial sum
 constexpr uint32_t kRecordFloats = 16;  // per (pixel, plane) in pass 1
+constexpr VkFormat kVec4 = VK_FORMAT_R32G32B32A32_SFLOAT;
 
 // Shared by forward.comp, grad_records.comp and grad_partials.comp (raster_common.glsl).
 struct Push {
@@ -92,20 +93,21 @@ std::string shape_text(const Shape& s) {
          shape_string({s.v, s.h, s.w});
 }
 
-// reach (P) = the largest radius sample of each plane (plane_reach.comp), for the hit culling.
-Tensor plane_reach(vk::Recorder& rec, const RasterPlanes& pl, const Shape& s) {
+// The planes packed for the hit test, (P, 3) rgba32f texels (plane_pack.comp).
+Tensor pack_planes(vk::Recorder& rec, const RasterPlanes& pl, const Shape& s) {
   vk::Context& ctx = pl.radii.context();
-  const Tensor reach = Tensor::empty(ctx, {s.p}, DType::f32, "plane_raster_reach");
+  const Tensor packed = Tensor::empty(ctx, {s.p, 3, 4}, DType::f32, "plane_raster_packed");
   const struct { uint32_t planes, bins; } push{uint32_t(s.p), uint32_t(s.k)};
-  rec.dispatch(ctx.pipelines().get("plane_raster/plane_reach", vk::SpecConstants().set(0, kLocal1D)),
-               {pl.radii.arg(), reach.arg()}, push, grid_1d(uint64_t(s.p)),
-               {"plane_raster_reach", shape_text(s), double(s.p * s.k), 4.0 * double(s.p * (s.k + 1))});
-  return reach;
+  rec.dispatch(
+      ctx.pipelines().get("plane_raster/plane_pack", vk::SpecConstants().set(0, kLocal1D)),
+      {pl.normals.arg(), pl.offsets.arg(), pl.centres.arg(), pl.axes.arg(), pl.radii.arg(), packed.arg()},
+      push, grid_1d(uint64_t(s.p)),
+      {"plane_raster_pack", shape_text(s), double(s.p * s.k), 4.0 * double(s.p * (10 + s.k + 12))});
+  return packed;
 }
 
-std::vector<vk::Arg> input_args(const RasterCameras& cam, const RasterPlanes& pl, const Tensor& reach) {
-  return {cam.intrinsics.arg(), cam.cam_to_world.arg(), pl.normals.arg(), pl.offsets.arg(), pl.centres.arg(),
-          pl.axes.arg(),        pl.radii.arg(),         pl.colours.arg(), reach.arg()};
+std::vector<vk::Arg> input_args(const RasterCameras& cam, const RasterPlanes& pl, const Tensor& packed) {
+  return {cam.intrinsics.arg(), cam.cam_to_world.arg(), packed.arg(kVec4), pl.radii.arg(), pl.colours.arg()};
 }
 
 // Input bytes read per pixel: every plane's parameters once (uniform across the pixels of a dispatch).
@@ -137,7 +139,7 @@ void plane_raster(vk::Recorder& rec, const RasterCameras& cameras, const RasterP
                                                                      .set(1, uint32_t(s.p))
                                                                      .set_bool(2, out.depth.defined())
                                                                      .set_bool(3, out.front_id.defined()));
-  auto args = input_args(cameras, planes, plane_reach(rec, planes, s));
+  auto args = input_args(cameras, planes, pack_planes(rec, planes, s));
   args.push_back(out.colour.arg());
   args.push_back(out.depth.defined() ? out.depth.arg() : out.colour.arg());
   args.push_back(out.front_id.defined() ? out.front_id.arg() : out.colour.arg());
@@ -194,7 +196,7 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
       ctx.pipelines().get("plane_raster/grad_partials",
                           vk::SpecConstants().set(0, kLocal1D).set(1, uint32_t(block)).set(2, uint32_t(s.k)));
   const std::string shape = shape_text(s);
-  auto args = input_args(cameras, planes, plane_reach(rec, planes, s));
+  auto args = input_args(cameras, planes, pack_planes(rec, planes, s));
   args.push_back(grad_colour.arg());
   args.push_back(records.arg());
   args.push_back(slot_of.arg());

@@ -10,9 +10,9 @@ layout(constant_id = 1) const uint MAX_PLANES = 1;
 layout(constant_id = 2) const bool WRITE_DEPTH = false;
 layout(constant_id = 3) const bool WRITE_ID = false;
 #include "raster_common.glsl"
-layout(std430, binding = 9) writeonly buffer Colour { float colour_out[]; };  // (V, H, W, 3)
-layout(std430, binding = 10) writeonly buffer Depth { float depth_out[]; };    // (V, H, W)
-layout(std430, binding = 11) writeonly buffer FrontId { int id_out[]; };      // (V, H, W)
+layout(std430, binding = 5) writeonly buffer Colour { float colour_out[]; };  // (V, H, W, 3)
+layout(std430, binding = 6) writeonly buffer Depth { float depth_out[]; };    // (V, H, W)
+layout(std430, binding = 7) writeonly buffer FrontId { int id_out[]; };      // (V, H, W)
 
 void main() {
   const uint pix = global_index();

@@ -13,9 +13,9 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MAX_PLANES = 1;
 #include "raster_common.glsl"
-layout(std430, binding = 9) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
-layout(std430, binding = 10) writeonly buffer Records { float records[]; };      // (chunk, P, 16)
-layout(std430, binding = 11) writeonly buffer SlotOf { uint slot_of[]; };        // (chunk, P)
+layout(std430, binding = 5) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
+layout(std430, binding = 6) writeonly buffer Records { float records[]; };      // (chunk, P, 16)
+layout(std430, binding = 7) writeonly buffer SlotOf { uint slot_of[]; };        // (chunk, P)
 
 float hit_alpha[MAX_PLANES];
 float hit_trans[MAX_PLANES];

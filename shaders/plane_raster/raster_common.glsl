@@ -2,13 +2,9 @@
 // the in-plane polar coordinates and the radial boundary. Conventions: engine/ops/plane_raster.h.
 layout(std430, binding = 0) readonly buffer Intrinsics { float intrinsics[]; };  // (V, 4): fx, fy, cx, cy
 layout(std430, binding = 1) readonly buffer Poses { float poses[]; };            // (V, 4, 4) camera-to-world
-layout(std430, binding = 2) readonly buffer Normals { float normals[]; };        // (P, 3)
-layout(std430, binding = 3) readonly buffer Offsets { float offsets[]; };        // (P)
-layout(std430, binding = 4) readonly buffer Centres { float centres[]; };        // (P, 3)
-layout(std430, binding = 5) readonly buffer Axes { float axes[]; };              // (P, 3)
-layout(std430, binding = 6) readonly buffer Radii { float radii[]; };            // (P, K)
-layout(std430, binding = 7) readonly buffer Colours { float colours[]; };        // (P, 3)
-layout(std430, binding = 8) readonly buffer Reach { float reach[]; };            // (P): max_k radii
+layout(binding = 2) uniform samplerBuffer packed;  // (P, 3) rgba32f: (n, d), (c, reach), (u, 0) (plane_pack)
+layout(std430, binding = 3) readonly buffer Radii { float radii[]; };    // (P, K)
+layout(std430, binding = 4) readonly buffer Colours { float colours[]; };  // (P, 3)
 layout(push_constant) uniform Push {
   uint views, height, width, planes, bins;
   uint pixel_begin, pixel_count;  // the pixels of this dispatch (backward chunks; forward: all)
@@ -25,9 +21,11 @@ const float kCentreRadius = 1e-6;  // below this distance to the centre the angl
 const float kAlphaFloor = 1e-6;
 const float kCullZ = 13.815509557963773;
 
-vec3 plane_normal(uint i) { return vec3(normals[3u * i], normals[3u * i + 1u], normals[3u * i + 2u]); }
-vec3 plane_centre(uint i) { return vec3(centres[3u * i], centres[3u * i + 1u], centres[3u * i + 2u]); }
-vec3 plane_axis(uint i) { return vec3(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u]); }
+vec3 plane_normal(uint i) { return texelFetch(packed, int(3u * i)).xyz; }
+float plane_offset(uint i) { return texelFetch(packed, int(3u * i)).w; }
+vec3 plane_centre(uint i) { return texelFetch(packed, int(3u * i + 1u)).xyz; }
+float plane_reach(uint i) { return texelFetch(packed, int(3u * i + 1u)).w; }
+vec3 plane_axis(uint i) { return texelFetch(packed, int(3u * i + 2u)).xyz; }
 vec3 plane_colour(uint i) { return vec3(colours[3u * i], colours[3u * i + 1u], colours[3u * i + 2u]); }
 vec3 background() { return vec3(p.bg_r, p.bg_g, p.bg_b); }
 
@@ -48,11 +46,12 @@ void pixel_ray(uint pix, out vec3 o, out vec3 dir) {
 // Ray parameter of the hit with plane i (n·x + d = 0); false when the ray is within parallel_eps (cosine)
 // of the plane or the hit is not beyond near_t.
 bool hit_plane(uint i, vec3 o, vec3 dir, out float t) {
-  const vec3 n = plane_normal(i);
+  const vec4 nd = texelFetch(packed, int(3u * i));
+  const vec3 n = nd.xyz;
   const float den = dot(n, dir);
   t = 0.0;
   if (abs(den) <= p.parallel_eps * length(n) * length(dir)) return false;
-  t = -(dot(n, o) + offsets[i]) / den;
+  t = -(dot(n, o) + nd.w) / den;
   return t > p.near_t;
 }
 
@@ -97,9 +96,10 @@ uint gather_hits(vec3 o, vec3 dir) {
   for (uint i = 0u; i < p.planes; ++i) {
     float t;
     if (!hit_plane(i, o, dir, t)) continue;
-    const vec3 u = plane_axis(i), q = o + t * dir - plane_centre(i);
+    const vec4 cr = texelFetch(packed, int(3u * i + 1u));
+    const vec3 u = plane_axis(i), q = o + t * dir - cr.xyz;
     const float a = dot(q, u), b = dot(q, cross(plane_normal(i), u));
-    const float limit = max(reach[i] + kCullZ * p.tau, 0.0);
+    const float limit = max(cr.w + kCullZ * p.tau, 0.0);
     if (a * a + b * b >= limit * limit) continue;
     uint j = count;
     while (j > 0u && hit_t[j - 1u] > t) {
