@@ -17,10 +17,11 @@
 //     θ_k = 2πk / K, linearly interpolated in θ (periodic). Why samples, not the paper's MLP: the op stays
 //     exact and cheap, and an MLP f_b (or any other boundary model) is fitted on top by the caller through
 //     dL/dradii, evaluated at the fixed angles θ_k;
-//   colours (P, 3): one colour per plane (a colour function f_c(θ, r) goes on top in the same way, through
-//     per-pixel rendering of its samples; not in this op).
-// Per pixel: every plane whose |cos(ray, plane)| exceeds parallel_eps and whose hit lies beyond near is a
-// hit; hits are sorted by depth (ties by plane index) and composited front to back:
+//   colours (P, 3): one colour per plane. The paper's colour function f_c(θ, r) is not in this op yet (it
+//     needs a per-plane polar texture, bilinear in (θ, r), with its gradient to θ and r).
+// Per pixel: every plane whose |cos(ray, normal)| exceeds parallel_eps (default 1e-4) and whose hit lies
+// beyond near (default 1e-3) is a hit; hits are sorted by depth (ties by plane index) and composited front to
+// back:
 //   σ_i = σ((f_b(θ_i) - r_i) / τ),  α_i = max(σ_i - 1e-6, 0) / (1 - 1e-6)  (a coverage floor: continuous,
 //   and exactly 0 beyond max_k radii + 13.8·τ, so such hits are culled before the angle, the boundary and
 //   the sort; the per-pixel work scales with the planes that can cover the pixel),
@@ -31,8 +32,8 @@
 //
 // Backward (colour only): dL/d normals, offsets, centres, axes, radii, colours. The depth order of the hits
 // is piecewise constant and gets no gradient (the compositing makes coverage continuous; only the swap of
-// two planes' order at their intersection line is a discontinuity). Within kCentreRadius of a centre the
-// angle carries no gradient. Deterministic, no float atomics: pass 1 writes one record (16 floats) per
+// two planes' order at their intersection line is a discontinuity). Within 1e-6 of a centre the angle
+// carries no gradient. Deterministic, no float atomics: pass 1 writes one record (16 floats) per
 // pixel and covering hit, and a (pixel, plane) slot table, for a chunk of pixels sized to
 // options.record_budget_bytes (room for P records per pixel); pass 2 sums each plane's records over a
 // block of 1024 pixels in pixel order; pass 3 sums the blocks per parameter in block order. Chunks hold
