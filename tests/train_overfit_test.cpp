@@ -21,98 +21,98 @@
 #include "host/training/losses.h"
 #include "tests/support/test_device.h"
 
-    namespace uniplane {
-  namespace {
+namespace uniplane {
+namespace {
 
-  namespace tr = host::training;
+namespace tr = host::training;
 
-  class TrainOverfit : public test::VkTest {};
+class TrainOverfit : public test::VkTest {};
 
-  constexpr int kSteps = 40;
-  constexpr double kFraction = 0.25;
+constexpr int kSteps = 40;
+constexpr double kFraction = 0.25;
 
-  // GT planes whose matched query's mask has IoU > 0.5.
-  int good_planes(const tr::FragmentTargets& t, const tr::Match& m, const std::vector<float>& mask_logits) {
-    const size_t n = t.plane.size();
-    int good = 0;
-    for (int g = 0; g < t.num_planes; ++g) {
-      const int q = m.query_of_gt[size_t(g)];
-      if (q < 0) continue;
-      double inter = 0, uni = 0;
-      for (size_t v = 0; v < n; ++v) {
-        const bool p = mask_logits[size_t(q) * n + v] > 0, gt = t.plane[v] == g;
-        inter += p && gt;
-        uni += p || gt;
-      }
-      good += uni > 0 && inter / uni > 0.5 ? 1 : 0;
+// GT planes whose matched query's mask has IoU > 0.5.
+int good_planes(const tr::FragmentTargets& t, const tr::Match& m, const std::vector<float>& mask_logits) {
+  const size_t n = t.plane.size();
+  int good = 0;
+  for (int g = 0; g < t.num_planes; ++g) {
+    const int q = m.query_of_gt[size_t(g)];
+    if (q < 0) continue;
+    double inter = 0, uni = 0;
+    for (size_t v = 0; v < n; ++v) {
+      const bool p = mask_logits[size_t(q) * n + v] > 0, gt = t.plane[v] == g;
+      inter += p && gt;
+      uni += p || gt;
     }
-    return good;
+    good += uni > 0 && inter / uni > 0.5 ? 1 : 0;
   }
+  return good;
+}
 
-  TEST_F(TrainOverfit, OneFragmentLossFalls) {
-    pipeline::SynthFragmentOptions so;
-    so.scene_seed = 5;
-    so.views = 3;
-    so.width = 64;
-    so.height = 48;
-    so.volume_voxels = {24, 24, 24};
-    so.voxel_size_m = 0.16;
-    const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
-    const host::synth::SynthScene scene = host::synth::generate_scene(so.scene_seed);
+TEST_F(TrainOverfit, OneFragmentLossFalls) {
+  pipeline::SynthFragmentOptions so;
+  so.scene_seed = 5;
+  so.views = 3;
+  so.width = 64;
+  so.height = 48;
+  so.volume_voxels = {24, 24, 24};
+  so.voxel_size_m = 0.16;
+  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
+  const host::synth::SynthScene scene = host::synth::generate_scene(so.scene_seed);
 
-    pipeline::PipelineConfig config = pipeline::PipelineConfig::preset("tiny");
-    config.decoder.key_threshold = 1e-6;  // every finest voxel is a key, whatever the occupancy logits
-    pipeline::PipelineModel model(config);
-    model.materialize(ctx(), 7);
-    pipeline::RunOptions ro;
-    ro.mode = pipeline::PipelineMode::train;
-    ro.caps = {40, 96, 160};
-    ro.seed = 5;
-    ro.keep_by_truth = true;
-    nn::AdamWOptions ao;
-    ao.weight_decay = 0;
-    ao.clip.max_norm = 5.0;  // PlanarRecon's clipping
-    nn::AdamW adamw(model.arena(), ao);
-    tr::LossOptions lo;
+  pipeline::PipelineConfig config = pipeline::PipelineConfig::preset("tiny");
+  config.decoder.key_threshold = 1e-6;  // every finest voxel is a key, whatever the occupancy logits
+  pipeline::PipelineModel model(config);
+  model.materialize(ctx(), 7);
+  pipeline::RunOptions ro;
+  ro.mode = pipeline::PipelineMode::train;
+  ro.caps = {40, 96, 160};
+  ro.seed = 5;
+  ro.keep_by_truth = true;
+  nn::AdamWOptions ao;
+  ao.weight_decay = 0;
+  ao.clip.max_norm = 5.0;  // PlanarRecon's clipping
+  nn::AdamW adamw(model.arena(), ao);
+  tr::LossOptions lo;
 
-    std::vector<double> total;
-    std::vector<int> good;
-    int num_planes = 0;
-    for (int step = 0; step < kSteps; ++step) {
-      nn::Tape tape(ctx());
-      tape.track(model.arena());
-      const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);
-      const tr::FragmentTargets t = tr::fragment_targets(scene, in, y);
-      ASSERT_FALSE(y.decoder.predictions.empty());
-      num_planes = t.num_planes;
-      lo.match.seed = uint64_t(1000 * step);
-      vk::Recorder rec(ctx());
-      model.zero_grad(rec);
-      const tr::FragmentLoss loss = tr::fragment_loss(ctx(), rec, &tape, tr::loss_inputs(y), t, lo);
-      tape.backward(rec, loss.total);
-      adamw.step(rec, 1e-3);
-      rec.submit_and_wait();
-      const tr::LossTerms terms = loss.read();
-      ASSERT_TRUE(std::isfinite(terms.total)) << "step " << step;
-      total.push_back(terms.total);
-      good.push_back(
-          good_planes(t, loss.matches.back(), y.decoder.predictions.back().mask_logits.download<float>()));
-      if (step % 10 == 0 || step == kSteps - 1) {
-        double occ = 0;
-        for (double x : terms.occupancy) occ += x;
-        std::printf(
-            "step %2d total %.4f occ %.4f normal %.4f offset %.4f centre %.4f class %.4f bce %.4f "
-            "dice %.4f planes IoU>0.5 %d of %d\n",
-            step, terms.total, occ, terms.normal, terms.offset, terms.center, terms.class_ce.back(),
-            terms.mask_bce.back(), terms.mask_dice.back(), good.back(), t.num_planes);
-      }
+  std::vector<double> total;
+  std::vector<int> good;
+  int num_planes = 0;
+  for (int step = 0; step < kSteps; ++step) {
+    nn::Tape tape(ctx());
+    tape.track(model.arena());
+    const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);
+    const tr::FragmentTargets t = tr::fragment_targets(scene, in, y);
+    ASSERT_FALSE(y.decoder.predictions.empty());
+    num_planes = t.num_planes;
+    lo.match.seed = uint64_t(1000 * step);
+    vk::Recorder rec(ctx());
+    model.zero_grad(rec);
+    const tr::FragmentLoss loss = tr::fragment_loss(ctx(), rec, &tape, tr::loss_inputs(y), t, lo);
+    tape.backward(rec, loss.total);
+    adamw.step(rec, 1e-3);
+    rec.submit_and_wait();
+    const tr::LossTerms terms = loss.read();
+    ASSERT_TRUE(std::isfinite(terms.total)) << "step " << step;
+    total.push_back(terms.total);
+    good.push_back(
+        good_planes(t, loss.matches.back(), y.decoder.predictions.back().mask_logits.download<float>()));
+    if (step % 10 == 0 || step == kSteps - 1) {
+      double occ = 0;
+      for (double x : terms.occupancy) occ += x;
+      std::printf(
+          "step %2d total %.4f occ %.4f normal %.4f offset %.4f centre %.4f class %.4f bce %.4f "
+          "dice %.4f planes IoU>0.5 %d of %d\n",
+          step, terms.total, occ, terms.normal, terms.offset, terms.center, terms.class_ce.back(),
+          terms.mask_bce.back(), terms.mask_dice.back(), good.back(), t.num_planes);
     }
-    ASSERT_GE(num_planes, 2);
-    const double last = (total[kSteps - 1] + total[kSteps - 2] + total[kSteps - 3]) / 3;
-    EXPECT_LT(last, kFraction * total.front()) << "first " << total.front() << ", last three " << last;
-    EXPECT_GT(good.back(), good.front());
-    EXPECT_GE(good.back(), 2);
   }
+  ASSERT_GE(num_planes, 2);
+  const double last = (total[kSteps - 1] + total[kSteps - 2] + total[kSteps - 3]) / 3;
+  EXPECT_LT(last, kFraction * total.front()) << "first " << total.front() << ", last three " << last;
+  EXPECT_GT(good.back(), good.front());
+  EXPECT_GE(good.back(), 2);
+}
 
-  }  // namespace
+}  // namespace
 }  // namespace uniplane
