@@ -29,12 +29,7 @@ namespace tr = host::training;
 class FragmentTargets : public test::VkTest {};
 
 pipeline::SynthFragmentOptions tiny_options() {
-  pipeline::SynthFragmentOptions so;
-  so.views = 3;
-  so.width = 64;
-  so.height = 48;
-  so.volume_voxels = {24, 24, 24};
-  so.voxel_size_m = 0.16;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
   so.scene_seed = 5;  // a fragment with three planes in its volume (seed 3 shows the floor only)
   return so;
 }

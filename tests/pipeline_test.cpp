@@ -115,12 +115,7 @@ pipeline::PipelineConfig gradient_check_config() {
 }
 
 TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
-  pipeline::SynthFragmentOptions so;
-  so.views = 3;
-  so.width = 64;
-  so.height = 48;
-  so.volume_voxels = {24, 24, 24};
-  so.voxel_size_m = 0.16;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
   pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
   pipeline::PipelineModel model(gradient_check_config());
   model.materialize(ctx(), 7);
@@ -276,12 +271,7 @@ TEST_F(Pipeline, RealSceneFirstFragmentRunsTheEvalForward) {
 }
 
 TEST_F(Pipeline, TrainModeCapsTheKeepWithASeededSubset) {
-  pipeline::SynthFragmentOptions so;
-  so.views = 3;
-  so.width = 64;
-  so.height = 48;
-  so.volume_voxels = {24, 24, 24};
-  so.voxel_size_m = 0.16;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
   so.occupancy_strides.clear();
   const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
   pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));

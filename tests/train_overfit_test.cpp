@@ -50,13 +50,8 @@ int good_planes(const tr::FragmentTargets& t, const tr::Match& m, const std::vec
 }
 
 TEST_F(TrainOverfit, OneFragmentLossFalls) {
-  pipeline::SynthFragmentOptions so;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
   so.scene_seed = 5;
-  so.views = 3;
-  so.width = 64;
-  so.height = 48;
-  so.volume_voxels = {24, 24, 24};
-  so.voxel_size_m = 0.16;
   const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
   const host::synth::SynthScene scene = host::synth::generate_scene(so.scene_seed);
 

@@ -96,8 +96,9 @@ void save_checkpoint(const std::string& path, const ParameterArena& arena, const
   save_safetensors(path, f);
 }
 
-CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, Optimizer* optimizer) {
-  const SafeTensorsFile f = load_safetensors(path);
+namespace {
+
+CheckpointInfo checkpoint_info(const SafeTensorsFile& f, const std::string& path) {
   auto fmt = f.metadata.find("format");
   if (fmt == f.metadata.end() || fmt->second != "uniplane-checkpoint")
     throw Error(path +
@@ -109,6 +110,18 @@ CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, O
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": checkpoint metadata \"config\" is not valid JSON: " + e.what());
   }
+  return info;
+}
+
+}  // namespace
+
+CheckpointInfo read_checkpoint_info(const std::string& path) {
+  return checkpoint_info(load_safetensors(path), path);
+}
+
+CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, Optimizer* optimizer) {
+  const SafeTensorsFile f = load_safetensors(path);
+  CheckpointInfo info = checkpoint_info(f, path);
   // Check everything before uploading anything.
   const std::vector<float> values = gather(f, path, arena, "");
   const std::vector<float> buffers = gather_buffers(f, path, arena);

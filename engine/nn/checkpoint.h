@@ -24,6 +24,10 @@ struct CheckpointInfo {
 void save_checkpoint(const std::string& path, const ParameterArena& arena, const Optimizer* optimizer,
                      const CheckpointInfo& info);
 
+// The metadata alone (step and config, e.g. to build the model before loading into it). Throws Error
+// naming the file when it is not a UniPlane checkpoint or its config is not JSON.
+CheckpointInfo read_checkpoint_info(const std::string& path);
+
 // Loads into the materialised arena (and optimizer), then touch()es it. Every parameter and buffer must be
 // present with its shape and a dtype that converts to F32 (safetensors_values.h: F32, F16, BF16, F64;
 // buffers also integers held exactly, e.g. PyTorch's I64 num_batches_tracked); with an optimizer, the kind

@@ -6,13 +6,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
-#include "engine/nn/safetensors.h"
+#include "engine/nn/checkpoint.h"
 #include "engine/vk/error.h"
 #include "host/cli/commands.h"
 #include "host/cli/scene_mesh_options.h"
@@ -20,6 +19,7 @@
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
 #include "host/fragments/fragment_config.h"
+#include "host/fragments/fragment_occupancy.h"
 #include "host/gt/plane_render.h"
 #include "host/pipeline/plane_detector.h"
 #include "host/util/atomic_file.h"
@@ -38,30 +38,11 @@ struct DetectArgs {
 
 // The network: the checkpoint's own config when weights are given, else the named preset or JSON file.
 pipeline::PipelineConfig model_config(const DetectArgs& a) {
-  if (!a.weights.empty()) {
-    const nn::SafeTensorsFile file = nn::load_safetensors(a.weights);
-    const auto it = file.metadata.find("config");
-    if (it == file.metadata.end())
-      throw Error(a.weights +
-                  ": no \"config\" in the safetensors metadata (not a uniplane pipeline checkpoint)");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(it->second);
-    } catch (const std::exception& e) {
-      throw Error(a.weights + ": the metadata's config is not JSON: " + e.what());
-    }
-    return pipeline::PipelineConfig::from_json(j, a.weights);
-  }
-  if (a.config == "small" || a.config == "tiny") return pipeline::PipelineConfig::preset(a.config);
-  std::ifstream f(a.config);
-  if (!f) throw Error("--config " + a.config + ": neither a preset (small, tiny) nor a readable JSON file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(f);
-  } catch (const std::exception& e) {
-    throw Error(a.config + ": not valid JSON: " + e.what());
-  }
-  return pipeline::PipelineConfig::from_json(j, a.config);
+  if (a.weights.empty()) return pipeline::PipelineConfig::load(a.config);
+  const nn::CheckpointInfo info = nn::read_checkpoint_info(a.weights);
+  if (info.config.empty())
+    throw Error(a.weights + ": no \"config\" in the checkpoint's metadata (not a pipeline checkpoint)");
+  return pipeline::PipelineConfig::from_json(info.config, a.weights);
 }
 
 host::SceneReadOptions read_options(const DetectArgs& a) {
@@ -140,7 +121,7 @@ void run_detect(const DetectArgs& a, const GlobalOptions& g) {
               << " voxels, " << d.keys << " keys, " << d.track_queries << " track queries, " << d.planes
               << " planes (" << d.tracked << " tracked, " << d.geometric << " merged, " << d.created
               << " new); map " << detector.map().planes().size() << " planes" << std::endl;
-    const ops::FragmentGrid grid = pipeline::fragment_grid(fragment);
+    const ops::FragmentGrid grid = host::fragment_grid(fragment);
     fragments.push_back(
         {{"fragment", f},
          {"volume_origin", grid.origin},  // aligned frame, metres

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/vk/error.h"
+#include "host/fragments/fragment_occupancy.h"
 #include "host/io/image_files.h"
 
 namespace uniplane::pipeline {
@@ -39,22 +40,12 @@ void append_normalised(const cv::Mat& rgb, int width, int height, std::vector<fl
   }
 }
 
-ops::FragmentGrid fragment_grid(const host::Fragment& fragment) {
-  ops::FragmentGrid g;
-  for (int a = 0; a < 3; ++a) {
-    g.origin[size_t(a)] = fragment.volume.origin_m[a];
-    g.dims[size_t(a)] = fragment.volume_voxels[size_t(a)];
-  }
-  g.voxel_size = fragment.voxel_size_m;
-  return g;
-}
-
 FragmentInputs scene_fragment_inputs(vk::Context& ctx, const host::Scene& scene,
                                      const host::Fragment& fragment, int width, int height) {
   if (fragment.frames.empty())
     throw Error("scene_fragment_inputs: fragment " + std::to_string(fragment.id) + " has no keyframes");
   FragmentInputs in;
-  in.grid = fragment_grid(fragment);
+  in.grid = host::fragment_grid(fragment);
   std::vector<float> pixels;
   for (size_t i : fragment.frames) {
     if (i >= scene.frames.size())

@@ -53,9 +53,6 @@ Eigen::Matrix3d resized_intrinsics(const Eigen::Matrix3d& K, int from_w, int fro
 // height (cv::INTER_AREA when shrinking, bilinear when growing) to `out`.
 void append_normalised(const cv::Mat& rgb, int width, int height, std::vector<float>& out);
 
-// The finest grid of a planned fragment (its volume placement, voxel count and size).
-ops::FragmentGrid fragment_grid(const host::Fragment& fragment);
-
 // The fragment's keyframes read from `scene` (host/io/image_files.h checks), resized to width x height,
 // normalised and uploaded; views from their poses and K. Throws Error naming the frame on a bad image.
 FragmentInputs scene_fragment_inputs(vk::Context& ctx, const host::Scene& scene,

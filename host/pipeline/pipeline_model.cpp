@@ -1,5 +1,7 @@
 #include "host/pipeline/pipeline_model.h"
 
+#include <fstream>
+
 #include "engine/vk/error.h"
 
 namespace uniplane::pipeline {
@@ -77,6 +79,19 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
   c.decoder.embedding_channels = c.volume.embedding_channels;
   c.validate("pipeline preset " + name);
   return c;
+}
+
+PipelineConfig PipelineConfig::load(const std::string& name_or_path) {
+  if (name_or_path == "small" || name_or_path == "tiny") return preset(name_or_path);
+  std::ifstream in(name_or_path);
+  if (!in) throw Error("pipeline config: cannot open '" + name_or_path + "' (or use a preset: small, tiny)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error("pipeline config: " + name_or_path + ": " + e.what());
+  }
+  return from_json(j, name_or_path);
 }
 
 PipelineModel::PipelineModel(const PipelineConfig& config) : config_(config) {

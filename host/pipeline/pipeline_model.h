@@ -36,6 +36,8 @@ struct PipelineConfig {
   // "small": the small backbone (320x240) with the paper U-Net and the small decoder; "tiny": a 64x48
   // backbone with the tiny U-Net (its input channels derived) and a tiny decoder, for tests.
   static PipelineConfig preset(const std::string& name);
+  // A preset name or the path of a JSON file holding the config.
+  static PipelineConfig load(const std::string& name_or_path);
 };
 
 // The level-input channels the U-Net needs behind this backbone (see PipelineConfig::validate).

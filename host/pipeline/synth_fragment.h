@@ -22,6 +22,17 @@ struct SynthFragmentOptions {
   double voxel_size_m = 0.04;
   // Strides of the occupancy ground truth; empty: none is fused.
   std::vector<int> occupancy_strides{4, 2, 1};
+
+  // The `tiny` pipeline preset's fragment (tests): 3 views at 64x48, a 24³ volume at 16 cm.
+  static SynthFragmentOptions tiny() {
+    SynthFragmentOptions o;
+    o.views = 3;
+    o.width = 64;
+    o.height = 48;
+    o.volume_voxels = {24, 24, 24};
+    o.voxel_size_m = 0.16;
+    return o;
+  }
 };
 
 struct SynthFragment {

@@ -5,19 +5,12 @@
 layout(constant_id = 2) const bool kAccumulateDx = false;
 layout(constant_id = 3) const bool kWantDres = false;
 layout(constant_id = 4) const bool kAccumulateDres = false;
-layout(binding = 0) uniform samplerBuffer x;
-layout(binding = 1) uniform samplerBuffer residual;
 layout(binding = 2) uniform samplerBuffer gamma;
 layout(binding = 3) uniform samplerBuffer dy;
 layout(binding = 4) uniform samplerBuffer mean_in;  // r32f (rows)
 layout(binding = 5) uniform samplerBuffer rstd_in;
 layout(binding = 6, OUT_FORMAT) uniform imageBuffer dx;
 layout(binding = 7, OUT_FORMAT) uniform imageBuffer dres;  // any buffer when !kWantDres
-VEC load(int t) {
-  VEC v = FETCH(x, t);
-  if (kResidual) v += FETCH(residual, t);
-  return v;
-}
 void main() {
   const uint r = global_index();
   if (r >= p.rows) return;

@@ -2,18 +2,11 @@
 // cancellation of a sum of squares), then y = (v - mean) rstd gamma + beta with rstd = 1 / sqrt(var + eps),
 // v = x (+ residual). Saves mean and rstd per row for the backward.
 #include "layer_norm_common.glsl"
-layout(binding = 0) uniform samplerBuffer x;
-layout(binding = 1) uniform samplerBuffer residual;  // x's layout; any buffer when !kResidual
 layout(binding = 2) uniform samplerBuffer gamma;     // C / W texels
 layout(binding = 3) uniform samplerBuffer beta;
 layout(binding = 4, OUT_FORMAT) uniform writeonly imageBuffer y;
 layout(binding = 5, r32f) uniform writeonly imageBuffer mean_out;  // (rows)
 layout(binding = 6, r32f) uniform writeonly imageBuffer rstd_out;  // (rows)
-VEC load(int t) {
-  VEC v = FETCH(x, t);
-  if (kResidual) v += FETCH(residual, t);
-  return v;
-}
 void main() {
   const uint r = global_index();
   if (r >= p.rows) return;

@@ -2,17 +2,10 @@
 // invocations of a chunk side by side so the lanes fetch neighbouring texels. Fixed chunks, fixed order.
 #include "layer_norm_common.glsl"
 layout(constant_id = 2) const uint CHUNK = 256;
-layout(binding = 0) uniform samplerBuffer x;
-layout(binding = 1) uniform samplerBuffer residual;
 layout(binding = 2) uniform samplerBuffer dy;
 layout(binding = 3) uniform samplerBuffer mean_in;
 layout(binding = 4) uniform samplerBuffer rstd_in;
 layout(std430, binding = 5) writeonly buffer Part { vec2 part[]; };  // (chunks, C): (a, b)
-VEC load(int t) {
-  VEC v = FETCH(x, t);
-  if (kResidual) v += FETCH(residual, t);
-  return v;
-}
 void main() {
   const uint i = global_index();
   if (i >= p.cols * p.chunks) return;

@@ -16,3 +16,13 @@ layout(push_constant) uniform Push {
 
 float hsum(float v) { return v; }
 float hsum(vec4 v) { return dot(v, vec4(1.0)); }
+
+// The normalised input, bindings 0 and 1 of every layer-norm shader: v = x (+ residual, same layout; any
+// buffer when !kResidual).
+layout(binding = 0) uniform samplerBuffer x;
+layout(binding = 1) uniform samplerBuffer residual;
+VEC load(int t) {
+  VEC v = FETCH(x, t);
+  if (kResidual) v += FETCH(residual, t);
+  return v;
+}
