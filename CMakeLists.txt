@@ -27,11 +27,13 @@ if(UNIPLANE_WERROR)
   target_compile_options(uniplane_warnings INTERFACE -Werror)
 endif()
 
+include(GNUInstallDirs)
 include(cmake/Shaders.cmake)
 
 add_subdirectory(engine)
 add_subdirectory(tools)
 add_subdirectory(host)
+include(cmake/Install.cmake)
 if(UNIPLANE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

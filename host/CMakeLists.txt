@@ -2,13 +2,29 @@
 # (Hungarian matching), export, evaluation; and the `uniplane` CLI. Every .cpp under host/ except host/cli/
 # goes into uniplane_host (a new folder needs no edit here).
 file(GLOB_RECURSE _host_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-list(FILTER _host_sources EXCLUDE REGEX "/host/cli/")
+list(FILTER _host_sources EXCLUDE REGEX "/host/(cli|api)/")
 add_library(uniplane_host STATIC ${_host_sources})
-target_include_directories(uniplane_host PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(uniplane_host PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>")
 target_include_directories(uniplane_host SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(uniplane_host PUBLIC uniplane_engine Eigen3::Eigen ${OpenCV_LIBS}
                       nlohmann_json::nlohmann_json PRIVATE uniplane_warnings)
+# The source tree's models/ folder is one place the bundled model is looked for (default_weights.h).
+# On that one file only, so the other objects keep their compile flags (and their ccache entries).
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/pipeline/default_weights.cpp" PROPERTIES
+                            COMPILE_DEFINITIONS "UNIPLANE_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 
 file(GLOB _cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
 add_executable(uniplane ${_cli_sources})
 target_link_libraries(uniplane PRIVATE uniplane_host uniplane_bench CLI11::CLI11 uniplane_warnings)
+
+# The library API (include/uniplane/reconstructor.h, host/api/): what an application links, installed and
+# exported as UniPlane::uniplane (cmake/Install.cmake).
+file(GLOB _api_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/api/*.cpp")
+add_library(uniplane_api STATIC ${_api_sources})
+set_target_properties(uniplane_api PROPERTIES EXPORT_NAME uniplane)
+target_include_directories(uniplane_api PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                                               "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>"
+                                               "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+target_link_libraries(uniplane_api PUBLIC Vulkan::Vulkan PRIVATE uniplane_host uniplane_warnings)
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/api/reconstructor.cpp" PROPERTIES
+                            COMPILE_DEFINITIONS "UNIPLANE_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/uniplane/models\"")

@@ -20,11 +20,14 @@ foreach(_test IN LISTS _tests)
   target_link_libraries(${_name} PRIVATE uniplane_test_support uniplane_bench GTest::gtest_main uniplane_warnings)
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60)
 endforeach()
-# Command-line tests (cli_*_test.cpp) run the built `uniplane` executable (tests/support/run_cli.h).
+# Command-line tests (cli_*_test.cpp) run the built `uniplane` executable (tests/support/run_cli.h); so
+# do tests that make their fixtures with it (mesh_targets_test: `uniplane gt` on the shared sample).
 foreach(_test IN LISTS _tests)
   get_filename_component(_name "${_test}" NAME_WE)
-  if(_name MATCHES "^cli_")
+  if(_name MATCHES "^cli_" OR _name STREQUAL "mesh_targets_test")
     target_compile_definitions(${_name} PRIVATE UNIPLANE_CLI="$<TARGET_FILE:uniplane>")
     add_dependencies(${_name} uniplane)
   endif()
 endforeach()
+# The library API's test links the API library (the other tests use uniplane_host directly).
+target_link_libraries(reconstructor_test PRIVATE uniplane_api)

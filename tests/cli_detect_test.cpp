@@ -23,22 +23,16 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::run_cli;
+using test::shell_quoted;
 using test::TempDir;
-
-std::string quoted(const std::string& s) {
-  return "'" + s + "'";
-}
 
 // Random weights of the tiny network, validation on.
 test::CliResult detect(const std::string& scene, const std::string& out, const std::string& extra = "") {
-  return run_cli(UNIPLANE_CLI, "--validation --no-cache detect " + quoted(scene) + " -o " + quoted(out) +
-                                   " --config tiny" + extra);
+  return run_cli(UNIPLANE_CLI, "--validation --no-cache detect " + shell_quoted(scene) + " -o " +
+                                   shell_quoted(out) + " --config tiny" + extra);
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream f(path);
-  return nlohmann::json::parse(f);
-}
+using test::read_json;
 
 // Every output reads back, agrees on the plane count, and the planes lie in the input's frame.
 void expect_outputs(const std::string& out, const test::CliResult& r) {
@@ -94,7 +88,7 @@ TEST(CliDetect, SharedSevenScenesSample) {
 
 TEST(CliDetect, SynthScene) {
   TempDir dir("cli-detect-synth");
-  const auto s = run_cli(UNIPLANE_CLI, "--no-cache synth --out " + quoted(dir.str()) +
+  const auto s = run_cli(UNIPLANE_CLI, "--no-cache synth --out " + shell_quoted(dir.str()) +
                                            " --scenes 1 --seed 11 --frames 90 --width 64 --height 48 "
                                            "--samples 1 --no-shadows --no-photos");
   ASSERT_EQ(s.exit_code, 0) << s.output;
@@ -112,7 +106,7 @@ TEST(CliDetect, TumLayoutFolder) {
   }
   test::write_tum(dir.path() / "scene", times, 0.005, times, poses);
   const std::string out = dir / "out";
-  expect_outputs(out, detect(dir / "scene", out, " --intrinsics " + quoted(dir / "scene/camera.txt")));
+  expect_outputs(out, detect(dir / "scene", out, " --intrinsics " + shell_quoted(dir / "scene/camera.txt")));
 }
 
 TEST(CliDetect, BadInputFailsCleanlyAndWritesNothing) {
@@ -128,7 +122,7 @@ TEST(CliDetect, BadInputFailsCleanlyAndWritesNothing) {
   std::vector<Eigen::Matrix4d> poses;
   for (int i = 0; i < 3; ++i) poses.push_back(test::level_camera(Eigen::Vector3d(0.2 * i, 0, 1.4), 0.0));
   test::write_seven_scenes(dir.path() / "scene", poses);
-  const auto bad = detect(dir / "scene", out, " --weights " + quoted(dir / "bad.safetensors"));
+  const auto bad = detect(dir / "scene", out, " --weights " + shell_quoted(dir / "bad.safetensors"));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("bad.safetensors"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out));

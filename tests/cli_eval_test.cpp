@@ -45,10 +45,7 @@ host::PlyMesh gt_like_mesh(double shift = 0.0) {
   return m;
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test::read_json;
 
 TEST(CliEval, GtAgainstItselfIsPerfect) {
   TempDir dir("cli-eval-self");

@@ -5,13 +5,19 @@
 // baseline's output is scored by `uniplane eval`, and bad input fails cleanly.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 
+#include "host/eval/geometry_metrics.h"
 #include "host/eval/scene_eval.h"
 #include "host/export/gltf.h"
 #include "host/export/planes_json.h"
+#include "host/export/ply_reader.h"
 #include "host/export/ply_writer.h"
 #include "tests/support/room_scan.h"
 #include "tests/support/run_cli.h"
@@ -102,6 +108,57 @@ TEST_F(CliGt, BaselineIsScoredByEval) {
   EXPECT_GT(j["scenes"][0]["geometry"]["fscore"].get<double>(), 0.5) << r.output;
   const host::PlaneSet set = host::read_planes_json(*dir_ / "ransac/planes.json");
   EXPECT_GE(set.planes.size(), 6u);
+}
+
+// The same room in a tilted, shifted input world (its poses and gravity file moved by a rigid T): gt and the
+// baseline build in the reader's z-up world but write in the input's own, so they score against the room's
+// plane mesh moved by T; run.json keeps the alignment (world_from_input undoes T's tilt).
+TEST_F(CliGt, OutputsAreInTheInputWorld) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0.3, 0).normalized()).toRotationMatrix();  // ~29°
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(2.0, -1.0, 0.7);
+  // Rendered from the room's own views; the pose files then say T · pose.
+  const std::vector<Eigen::Matrix4d> views = test::box_room_views(room_);
+  const std::string scan = *dir_ / "tilted";
+  test::write_seven_scenes_scan(scan, room_, views);
+  for (size_t i = 0; i < views.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame-%06zu.pose.txt", i);
+    std::ofstream pose(scan + name);
+    pose << std::setprecision(17);
+    const Eigen::Matrix4d p = T * views[i];
+    for (int r = 0; r < 4; ++r) pose << p(r, 0) << " " << p(r, 1) << " " << p(r, 2) << " " << p(r, 3) << "\n";
+  }
+  const Eigen::Vector3d down = T.topLeftCorner<3, 3>() * Eigen::Vector3d(0, 0, -1);
+  std::ofstream(scan + "/gravity-direction.txt") << down.x() << " " << down.y() << " " << down.z() << "\n";
+  host::PlyMesh room = test::box_room_plane_mesh(room_);
+  for (Eigen::Vector3d& v : room.vertices) v = (T * v.homogeneous()).head<3>();
+  host::write_ply(*dir_ / "tilted_room.ply", room);
+
+  auto r = run_cli(UNIPLANE_CLI, "--no-cache gt '" + scan + "' --out '" + (*dir_ / "tilted_gt") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::SceneEval gt =
+      host::evaluate_scene({"room", *dir_ / "tilted_gt", *dir_ / "tilted_room.ply"}, {});
+  EXPECT_GE(gt.geometry.fscore, 0.95);
+  std::ifstream run_file(*dir_ / "tilted_gt/run.json");
+  const nlohmann::json run = nlohmann::json::parse(run_file);
+  EXPECT_EQ(run.at("frame"), "input world (the pose files' frame)");
+  Eigen::Matrix4d w;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) w(i, j) = run.at("scene").at("world_from_input")[i][j].get<double>();
+  EXPECT_GT(((w * T).topLeftCorner<3, 3>() * Eigen::Vector3d::UnitZ()).z(), std::cos(1 * M_PI / 180));
+  // The raw TSDF mesh is in the input world too: its vertices lie near the moved room's surface.
+  const host::GeometryMetrics mesh =
+      host::evaluate_geometry(host::read_ply(*dir_ / "tilted_gt/tsdf_mesh.ply"), room, {});
+  EXPECT_GT(mesh.prec, 0.9);
+
+  r = run_cli(UNIPLANE_CLI, "--no-cache baseline ransac '" + scan + "' --iterations 200 --out '" +
+                                (*dir_ / "tilted_ransac") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::SceneEval ransac =
+      host::evaluate_scene({"room", *dir_ / "tilted_ransac", *dir_ / "tilted_room.ply"}, {});
+  EXPECT_GT(ransac.geometry.fscore, 0.5);
 }
 
 TEST_F(CliGt, BadInputFailsWithoutOutput) {

@@ -27,6 +27,7 @@
 #include <random>
 #include <string>
 
+#include "engine/nn/checkpoint.h"
 #include "engine/nn/functional.h"
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
@@ -338,6 +339,90 @@ TEST_F(Pipeline, CheckpointRoundTripAndConfigRules) {
   EXPECT_THROW(pipeline::PipelineModel{narrow}, Error);
   EXPECT_EQ(pipeline::PipelineConfig::from_json(config.to_json(), "round trip").to_json(), config.to_json());
   EXPECT_THROW(pipeline::PipelineConfig::preset("huge"), Error);
+  // The paper preset: PlanarRecon's backbone and U-Net with the paper decoder, one consistent config.
+  const pipeline::PipelineConfig paper = pipeline::PipelineConfig::preset("paper");
+  EXPECT_EQ(paper.backbone.width, 640);
+  EXPECT_EQ(paper.decoder.queries, 100);
+  EXPECT_EQ(paper.decoder.embedding_channels, paper.volume.embedding_channels);
+  EXPECT_EQ(pipeline::PipelineConfig::load("paper").to_json(), paper.to_json());
+}
+
+// The plane code (PlaneDecoderConfig::plane_code): the decoder reads [ξ, code of the heads' predictions];
+// a mask loss sends gradient into ξ's head but none into the normal / offset / centre heads (the code is
+// detached), and moving the normal head moves the mask logits (the code does reach the decoder). A model
+// without the code loads into one with it by name and shape, leaving exactly the widened layers fresh.
+TEST_F(Pipeline, PlaneCodeFeedsTheDecoderWithoutGradientIntoTheHeads) {
+  pipeline::PipelineConfig config = gradient_check_config();
+  config.decoder.plane_code = true;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
+  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
+  pipeline::PipelineModel model(config);
+  model.materialize(ctx(), 7);
+  pipeline::RunOptions ro;
+  ro.mode = pipeline::PipelineMode::train;
+  ro.caps = {40, 96, 160};
+  ro.seed = 5;
+  ro.keep_by_truth = true;
+  nn::Tape tape(ctx());
+  tape.track(model.arena());
+  const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);
+  ASSERT_GT(y.coords.dim(0), 0);
+  const Tensor& masks = y.decoder.predictions.back().mask_logits;
+  {
+    std::vector<float> target(size_t(masks.numel()));
+    for (size_t i = 0; i < target.size(); ++i) target[i] = float(int(i % 5) - 2);
+    vk::Recorder rec(ctx());
+    model.zero_grad(rec);
+    const Tensor loss = nn::mse_loss(rec, &tape, masks, Tensor::from(ctx(), masks.shape(), target, "target"));
+    tape.backward(rec, loss);
+    rec.submit_and_wait();
+  }
+  double embedding_grad = 0, head_grad = 0;
+  for (nn::Parameter* p : model.parameters()) {
+    double sum = 0;
+    for (float g : p->grad.download<float>()) sum += std::abs(double(g));
+    if (p->name.rfind("fragment_net.embedding_pred.", 0) == 0) embedding_grad += sum;
+    for (const char* head :
+         {"fragment_net.normal_pred.", "fragment_net.offset_pred.", "fragment_net.center_pred."})
+      if (p->name.rfind(head, 0) == 0) head_grad += sum;
+  }
+  EXPECT_GT(embedding_grad, 0.0);
+  EXPECT_EQ(head_grad, 0.0);
+
+  ro.mode = pipeline::PipelineMode::eval;
+  const std::vector<float> before =
+      pipeline::run_fragment(ctx(), model, in, ro).decoder.predictions.back().mask_logits.download<float>();
+  nn::Parameter* bias = nullptr;
+  for (nn::Parameter* p : model.parameters())
+    if (p->name.rfind("fragment_net.normal_pred.", 0) == 0 && p->name.find("bias") != std::string::npos)
+      bias = p;
+  ASSERT_NE(bias, nullptr);
+  bias->value.upload(std::vector<float>(size_t(bias->value.numel()), 3.0f));
+  model.arena().touch();
+  const std::vector<float> after =
+      pipeline::run_fragment(ctx(), model, in, ro).decoder.predictions.back().mask_logits.download<float>();
+  ASSERT_EQ(before.size(), after.size());
+  EXPECT_NE(before, after);
+
+  // Matching load from the same model without the code.
+  pipeline::PipelineConfig plain_config = config;
+  plain_config.decoder.plane_code = false;
+  pipeline::PipelineModel plain(plain_config);
+  plain.materialize(ctx(), 3);
+  const test::TempDir dir("plane_code_init");
+  plain.save(dir / "plain.safetensors", 9);
+  EXPECT_THROW(model.load(dir / "plain.safetensors"), Error);
+  const nn::MatchingLoad m = nn::load_matching_checkpoint(dir / "plain.safetensors", model.arena());
+  EXPECT_EQ(m.info.step, 9);
+  ASSERT_FALSE(m.kept.empty());
+  for (const std::string& k : m.kept) {
+    SCOPED_TRACE(k);
+    EXPECT_TRUE(k.rfind("plane_decoder.input_proj.", 0) == 0 ||
+                k.rfind("plane_decoder.mask_embed.layers.2.", 0) == 0);
+  }
+  EXPECT_EQ(m.loaded + m.kept.size(), model.parameters().size() + model.arena().buffers().size());
+  EXPECT_EQ(model.arena().at("backbone2d.conv0.0.weight").value.download<float>(),
+            plain.arena().at("backbone2d.conv0.0.weight").value.download<float>());
 }
 
 }  // namespace

@@ -45,6 +45,7 @@ using test::widen;
 
 struct SceneShape {
   int64_t views, height, width, planes, bins;
+  int64_t tex_t = 1, tex_r = 1;  // colour texture texels (1, 1: colours (P, 3))
 };
 
 struct V3 {
@@ -69,8 +70,9 @@ V3 unit(V3 a) {
 // Host copies (float, as uploaded) of one scene.
 struct Scene {
   SceneShape s;
-  std::vector<float> intrinsics, poses, normals, offsets, centres, axes, radii, colours;
+  std::vector<float> intrinsics, poses, normals, offsets, centres, axes, radii, colours, texture_radius;
   ops::PlaneRasterOptions options;
+  bool textured() const { return s.tex_t * s.tex_r > 1; }
 
   ref::RasterScene reference() const {
     ref::RasterScene r;
@@ -78,6 +80,7 @@ struct Scene {
     r.intrinsics = widen(intrinsics), r.poses = widen(poses), r.normals = widen(normals);
     r.offsets = widen(offsets), r.centres = widen(centres), r.axes = widen(axes), r.radii = widen(radii);
     r.colours = widen(colours);
+    r.tex_t = s.tex_t, r.tex_r = s.tex_r, r.texture_radius = widen(texture_radius);
     r.tau = options.tau, r.near = options.near, r.parallel_eps = options.parallel_eps;
     for (int j = 0; j < 3; ++j) r.background[size_t(j)] = options.background[size_t(j)];
     return r;
@@ -139,7 +142,10 @@ Scene make_scene(const SceneShape& s, uint64_t seed, float tau) {
     push3(sc.centres, c);
     push3(sc.axes, u);
     for (int64_t k = 0; k < s.bins; ++k) sc.radii.push_back(float(base * rng.uniform(0.75, 1.25)));
-    push3(sc.colours, {rng.uniform(0, 1), rng.uniform(0, 1), rng.uniform(0, 1)});
+    for (int64_t t = 0; t < s.tex_t * s.tex_r; ++t)
+      push3(sc.colours, {rng.uniform(0, 1), rng.uniform(0, 1), rng.uniform(0, 1)});
+    // The texture ends inside the boundary's largest radius, so some hits see the clamped last ring.
+    sc.texture_radius.push_back(float(base * rng.uniform(0.8, 1.1)));
   }
   return sc;
 }
@@ -151,6 +157,8 @@ struct DeviceScene {
 
 DeviceScene upload(vk::Context& ctx, const Scene& sc) {
   const auto& s = sc.s;
+  const uniplane::Shape colour_shape =
+      sc.textured() ? uniplane::Shape{s.planes, s.tex_t, s.tex_r, 3} : uniplane::Shape{s.planes, 3};
   return {{Tensor::from(ctx, {s.views, 4}, sc.intrinsics, "intrinsics"),
            Tensor::from(ctx, {s.views, 4, 4}, sc.poses, "cam_to_world"), s.height, s.width},
           {Tensor::from(ctx, {s.planes, 3}, sc.normals, "normals"),
@@ -158,13 +166,15 @@ DeviceScene upload(vk::Context& ctx, const Scene& sc) {
            Tensor::from(ctx, {s.planes, 3}, sc.centres, "centres"),
            Tensor::from(ctx, {s.planes, 3}, sc.axes, "axes"),
            Tensor::from(ctx, {s.planes, s.bins}, sc.radii, "radii"),
-           Tensor::from(ctx, {s.planes, 3}, sc.colours, "colours")}};
+           Tensor::from(ctx, colour_shape, sc.colours, "colours"),
+           s.tex_r > 1 ? Tensor::from(ctx, {s.planes}, sc.texture_radius, "texture_radius") : Tensor()}};
 }
 
 class PlaneRaster : public test::VkTest {};
 
 const std::vector<SceneShape> kForwardShapes = {
-    {1, 23, 37, 1, 1}, {3, 23, 37, 5, 8}, {1, 17, 29, 17, 12}, {3, 23, 37, 17, 16}, {3, 1, 1, 5, 3}};
+    {1, 23, 37, 1, 1}, {3, 23, 37, 5, 8},       {1, 17, 29, 17, 12},        {3, 23, 37, 17, 16},
+    {3, 1, 1, 5, 3},   {3, 23, 37, 5, 8, 7, 5}, {1, 17, 29, 17, 12, 16, 1}, {1, 23, 37, 3, 4, 1, 6}};
 
 TEST_F(PlaneRaster, ForwardMatchesReference) {
   uint64_t seed = 1;
@@ -256,8 +266,13 @@ std::vector<double> central_differences(ref::RasterScene& rs, std::vector<double
   return g;
 }
 
-// 3 views of 17x23: 1173 pixels, two blocks of the backward's reduction.
-const std::vector<SceneShape> kGradShapes = {{1, 23, 37, 1, 5}, {3, 23, 17, 5, 8}, {1, 23, 37, 17, 6}};
+// 3 views of 17x23: 1173 pixels, two blocks of the backward's reduction. The last two: polar colour
+// textures (angular and radial texels), whose colour moves with θ and r.
+const std::vector<SceneShape> kGradShapes = {{1, 23, 37, 1, 5},
+                                             {3, 23, 17, 5, 8},
+                                             {1, 23, 37, 17, 6},
+                                             {3, 23, 17, 5, 8, 7, 4},
+                                             {1, 23, 37, 6, 6, 5, 3}};
 
 TEST_F(PlaneRaster, BackwardMatchesFiniteDifferences) {
   uint64_t seed = 21;
@@ -350,7 +365,7 @@ bool bit_identical(const std::vector<float>& a, const std::vector<float>& b) {
 // Repeats are bit-identical, and so is any chunking of the pixels (chunks hold whole 1024-pixel blocks,
 // so the summation order does not change); accumulation adds onto the given values.
 TEST_F(PlaneRaster, BackwardIsDeterministicAndAccumulates) {
-  const SceneShape s{3, 23, 37, 17, 9};  // 2553 pixels: three blocks, the last partial
+  const SceneShape s{3, 23, 37, 17, 9, 6, 3};  // 2553 pixels: three blocks, the last partial; textured
   const Scene sc = make_scene(s, 41, 0.05f);
   nn::Rng rng(42);
   const DeviceScene d = upload(ctx(), sc);
@@ -406,6 +421,33 @@ TEST_F(PlaneRaster, ManyPlanesMatchFiniteDifferences) {
   }
 }
 
+// A texture of one texel per plane, (P, 1, 1, 3), renders and differentiates exactly as (P, 3) colours.
+TEST_F(PlaneRaster, OneTexelTextureIsOneColour) {
+  const SceneShape s{2, 13, 19, 7, 5};
+  const Scene sc = make_scene(s, 71, 0.05f);
+  nn::Rng rng(72);
+  const DeviceScene flat = upload(ctx(), sc);
+  DeviceScene tex = flat;
+  tex.planes.colours = Tensor::from(ctx(), {s.planes, 1, 1, 3}, sc.colours, "colours");
+  const Tensor w = Tensor::from(ctx(), {s.views, s.height, s.width, 3},
+                                random_floats(rng, size_t(s.views * s.height * s.width * 3)), "w");
+  std::vector<std::vector<float>> colour;
+  for (const DeviceScene* d : {&flat, static_cast<const DeviceScene*>(&tex)}) {
+    const Tensor c = Tensor::empty(ctx(), {s.views, s.height, s.width, 3}, DType::f32, "colour");
+    vk::Recorder rec(ctx());
+    ops::plane_raster(rec, d->cameras, d->planes, {c, {}, {}}, sc.options);
+    rec.submit_and_wait();
+    colour.push_back(c.download<float>());
+  }
+  EXPECT_TRUE(bit_identical(colour[0], colour[1]));
+  const auto a = run_backward(ctx(), flat, w, sc.options, false, {});
+  const auto b = run_backward(ctx(), tex, w, sc.options, false, {});
+  for (size_t k = 0; k < a.size(); ++k) {
+    SCOPED_TRACE(kParams[k].name);
+    EXPECT_TRUE(ref::all_close(b[k], widen(a[k]), 1e-6, 1e-6));
+  }
+}
+
 TEST_F(PlaneRaster, BadInputsThrow) {
   const SceneShape s{1, 5, 7, 3, 4};
   const Scene sc = make_scene(s, 51, 0.05f);
@@ -442,6 +484,19 @@ TEST_F(PlaneRaster, BadInputsThrow) {
                Error);
   EXPECT_THROW(forward(d, {colour, {}, Tensor::empty(ctx(), {1, 5, 7}, DType::f32, "id")}, sc.options),
                Error);
+  bad = d;  // a radial texture without its radius
+  bad.planes.colours = Tensor::empty(ctx(), {3, 4, 2, 3}, DType::f32, "colours");
+  EXPECT_THROW(forward(bad, {colour, {}, {}}, sc.options), Error);
+  bad.planes.texture_radius = Tensor::empty(ctx(), {3}, DType::f32, "texture_radius");
+  EXPECT_NO_THROW(forward(bad, {colour, {}, {}}, sc.options));
+  bad.planes.texture_radius = Tensor::empty(ctx(), {2}, DType::f32, "texture_radius");
+  EXPECT_THROW(forward(bad, {colour, {}, {}}, sc.options), Error);
+  bad = d;  // too many texels, and a texture without RGB
+  bad.planes.colours = Tensor::empty(ctx(), {3, 64, 17, 3}, DType::f32, "colours");
+  bad.planes.texture_radius = Tensor::empty(ctx(), {3}, DType::f32, "texture_radius");
+  EXPECT_THROW(forward(bad, {colour, {}, {}}, sc.options), Error);
+  bad.planes.colours = Tensor::empty(ctx(), {3, 4, 2, 2}, DType::f32, "colours");
+  EXPECT_THROW(forward(bad, {colour, {}, {}}, sc.options), Error);
   EXPECT_THROW(forward(d, {colour, {}, {}}, {.tau = 0.0f}), Error);
   EXPECT_THROW(forward(d, {colour, {}, {}}, {.parallel_eps = 1.0f}), Error);
   const auto backward = [&](const Tensor& grad_colour, const ops::PlaneRasterGrads& g) {

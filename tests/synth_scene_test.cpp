@@ -307,7 +307,9 @@ TEST_F(WrittenScene, IsSelfConsistent) {
   const auto vertex_ids = host::vertex_plane_ids(mesh, dir + "/planes_mesh.ply");
   EXPECT_EQ(std::set<int>(vertex_ids.begin(), vertex_ids.end()), seen);
   EXPECT_EQ(mesh.colors.at(0), host::encode_plane_color(vertex_ids.at(0)));
-  // Dense like a scanned mesh: no triangle edge over 5 cm, and the triangles cover the planes' area.
+  // Dense like a scanned mesh: no triangle edge over 5 cm; and like a scan, the triangles cover only what
+  // the frames' depth observed of the seen planes: part of their area, not all of it (the short path sees
+  // only some of every wall).
   double longest = 0, mesh_area = 0;
   for (const auto& f : mesh.faces) {
     const Eigen::Vector3d a = mesh.vertices[size_t(f[0])], b = mesh.vertices[size_t(f[1])],
@@ -319,7 +321,8 @@ TEST_F(WrittenScene, IsSelfConsistent) {
   double plane_area = 0;
   for (int id : seen) plane_area += generated.planes[size_t(id)].area();
   EXPECT_LE(longest, 0.05 + 1e-6);
-  EXPECT_NEAR(mesh_area, plane_area, 1e-6 * plane_area);
+  EXPECT_LT(mesh_area, 0.95 * plane_area);
+  EXPECT_GT(mesh_area, 0.1 * plane_area);
 
   // `uniplane info` reads it.
   const auto plan = host::plan_fragments(host::camera_views(scene), host::FragmentConfig{});

@@ -150,4 +150,39 @@ CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, O
   return info;
 }
 
+MatchingLoad load_matching_checkpoint(const std::string& path, ParameterArena& arena) {
+  const SafeTensorsFile f = load_safetensors(path);
+  MatchingLoad out;
+  out.info = checkpoint_info(f, path);
+  // Start from the arena's own values, then overwrite what the file has in the same shape.
+  std::vector<float> values = arena.values().download<float>();
+  std::vector<float> buffers = arena.buffer_values().download<float>();
+  auto take = [&](const std::string& name, const Shape& shape, int64_t offset, std::vector<float>& flat,
+                  IntegerToF32 integers) {
+    const SafeTensor* t = f.find(name);
+    if (!t) {
+      out.kept.push_back(name + " (absent)");
+      return;
+    }
+    if (t->shape != shape) {
+      out.kept.push_back(name + " (file shape " + shape_string(t->shape) + ", model shape " +
+                         shape_string(shape) + ")");
+      return;
+    }
+    const std::vector<float> v = read_f32(*t, path, integers);
+    std::copy(v.begin(), v.end(), flat.begin() + offset);
+    ++out.loaded;
+  };
+  for (const Parameter* p : arena.parameters())
+    take(p->name, p->shape, p->offset, values, IntegerToF32::refuse);
+  for (const Buffer* b : arena.buffers()) take(b->name, b->shape, b->offset, buffers, IntegerToF32::exact);
+  if (out.loaded == 0) throw Error(path + ": no tensor of this model is in the checkpoint (name and shape)");
+  Tensor v = arena.values();
+  v.upload(values);
+  Tensor b = arena.buffer_values();
+  b.upload(buffers);
+  arena.touch();
+  return out;
+}
+
 }  // namespace uniplane::nn

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "engine/nn/optimizer.h"
 #include "engine/nn/parameter.h"
@@ -35,5 +36,16 @@ CheckpointInfo read_checkpoint_info(const std::string& path);
 // Throws Error naming the file, the tensor and the rule; nothing is uploaded unless the whole file checks
 // out.
 CheckpointInfo load_checkpoint(const std::string& path, ParameterArena& arena, Optimizer* optimizer);
+
+// For starting a changed model from an older one (a training stage that widens a layer): loads every
+// parameter and buffer the file holds under the same name and shape, and keeps the arena's current values
+// for the rest, which `kept` lists with the reason. Throws Error naming the file when it is not a
+// checkpoint or when nothing at all matches.
+struct MatchingLoad {
+  CheckpointInfo info;
+  size_t loaded = 0;
+  std::vector<std::string> kept;  // "name (absent)" or "name (file shape [..], model shape [..])"
+};
+MatchingLoad load_matching_checkpoint(const std::string& path, ParameterArena& arena);
 
 }  // namespace uniplane::nn

@@ -17,7 +17,7 @@ namespace {
 
 constexpr const char* kOp = "plane_raster";
 constexpr uint32_t kBlock = 1024;       // pixels per pass-2 partial sum
-constexpr uint32_t kRecordFloats = 16;  // per (pixel, plane) in pass 1
+constexpr uint32_t kRecordFloats = 20;  // per (pixel, plane) in pass 1
 constexpr VkFormat kVec4 = VK_FORMAT_R32G32B32A32_SFLOAT;
 
 // Shared by forward.comp, grad_records.comp and grad_partials.comp (raster_common.glsl).
@@ -27,10 +27,12 @@ struct Push {
   uint32_t block_begin;
   float tau, near_t, parallel_eps;
   float bg_r, bg_g, bg_b;
+  uint32_t tex_t, tex_r;
 };
 
 struct Shape {
-  int64_t v, h, w, p, k;
+  int64_t v, h, w, p, k, tt = 1, tr = 1;
+  int64_t texels() const { return tt * tr; }
   int64_t pixels() const { return v * h * w; }
 };
 
@@ -63,7 +65,18 @@ Shape check_inputs(const RasterCameras& cam, const RasterPlanes& pl, const Plane
   require_f32(pl.offsets, {p}, "offsets");
   require_f32(pl.centres, {p, 3}, "centres");
   require_f32(pl.axes, {p, 3}, "axes");
-  require_f32(pl.colours, {p, 3}, "colours");
+  require(
+      pl.colours.defined() && (pl.colours.rank() == 2 || pl.colours.rank() == 4) && pl.colours.dim(0) == p &&
+          pl.colours.dim(pl.colours.rank() - 1) == 3,
+      kOp,
+      "colours must be (P, 3) or (P, T, R, 3) with P = " + std::to_string(p) + ", got " + got(pl.colours));
+  require_dtype(pl.colours, DType::f32, kOp);
+  const int64_t tt = pl.colours.rank() == 4 ? pl.colours.dim(1) : 1;
+  const int64_t tr = pl.colours.rank() == 4 ? pl.colours.dim(2) : 1;
+  require(tt >= 1 && tr >= 1 && tt * tr <= kMaxRasterTexels && tt < 65536 && tr < 65536, kOp,
+          "colour texture " + got(pl.colours) + ": T, R >= 1 and T·R <= " + std::to_string(kMaxRasterTexels) +
+              " are supported");
+  if (tr > 1 || pl.texture_radius.defined()) require_f32(pl.texture_radius, {p}, "texture_radius");
   require(pl.radii.defined() && pl.radii.rank() == 2 && pl.radii.dim(0) == p, kOp,
           "radii must be (P, K) with P = " + std::to_string(p) + ", got " + got(pl.radii));
   const int64_t k = pl.radii.dim(1);
@@ -75,7 +88,7 @@ Shape check_inputs(const RasterCameras& cam, const RasterPlanes& pl, const Plane
   require(std::isfinite(o.near) && o.near >= 0.0f, kOp, "near must be non-negative and finite");
   require(std::isfinite(o.parallel_eps) && o.parallel_eps >= 0.0f && o.parallel_eps < 1.0f, kOp,
           "parallel_eps must lie in [0, 1)");
-  const Shape s{v, cam.height, cam.width, p, k};
+  const Shape s{v, cam.height, cam.width, p, k, tt, tr};
   require(s.pixels() < (int64_t(1) << 31), kOp,
           std::to_string(s.pixels()) + " pixels: fewer than 2^31 are supported");
   return s;
@@ -85,24 +98,25 @@ Push push_of(const Shape& s, const PlaneRasterOptions& o, uint64_t begin, uint64
   return {uint32_t(s.v),   uint32_t(s.h),   uint32_t(s.w),   uint32_t(s.p),
           uint32_t(s.k),   uint32_t(begin), uint32_t(count), 0u,
           o.tau,           o.near,          o.parallel_eps,  o.background[0],
-          o.background[1], o.background[2]};
+          o.background[1], o.background[2], uint32_t(s.tt),  uint32_t(s.tr)};
 }
 
 std::string shape_text(const Shape& s) {
-  return std::to_string(s.p) + " planes x " + std::to_string(s.k) + " bins -> " +
-         shape_string({s.v, s.h, s.w});
+  return std::to_string(s.p) + " planes x " + std::to_string(s.k) + " bins x " + std::to_string(s.tt) + "x" +
+         std::to_string(s.tr) + " texels -> " + shape_string({s.v, s.h, s.w});
 }
 
 // The planes packed for the hit test, (P, 3) rgba32f texels (plane_pack.comp).
 Tensor pack_planes(vk::Recorder& rec, const RasterPlanes& pl, const Shape& s) {
   vk::Context& ctx = pl.radii.context();
   const Tensor packed = Tensor::empty(ctx, {s.p, 3, 4}, DType::f32, "plane_raster_packed");
-  const struct { uint32_t planes, bins; } push{uint32_t(s.p), uint32_t(s.k)};
-  rec.dispatch(
-      ctx.pipelines().get("plane_raster/plane_pack", vk::SpecConstants().set(0, kLocal1D)),
-      {pl.normals.arg(), pl.offsets.arg(), pl.centres.arg(), pl.axes.arg(), pl.radii.arg(), packed.arg()},
-      push, grid_1d(uint64_t(s.p)),
-      {"plane_raster_pack", shape_text(s), double(s.p * s.k), 4.0 * double(s.p * (10 + s.k + 12))});
+  const bool extent = pl.texture_radius.defined();
+  const struct { uint32_t planes, bins, has_extent; } push{uint32_t(s.p), uint32_t(s.k), extent ? 1u : 0u};
+  rec.dispatch(ctx.pipelines().get("plane_raster/plane_pack", vk::SpecConstants().set(0, kLocal1D)),
+               {pl.normals.arg(), pl.offsets.arg(), pl.centres.arg(), pl.axes.arg(), pl.radii.arg(),
+                packed.arg(), extent ? pl.texture_radius.arg() : pl.radii.arg()},
+               push, grid_1d(uint64_t(s.p)),
+               {"plane_raster_pack", shape_text(s), double(s.p * s.k), 4.0 * double(s.p * (10 + s.k + 12))});
   return packed;
 }
 
@@ -112,7 +126,7 @@ std::vector<vk::Arg> input_args(const RasterCameras& cam, const RasterPlanes& pl
 
 // Input bytes read per pixel: every plane's parameters once (uniform across the pixels of a dispatch).
 double plane_bytes(const Shape& s) {
-  return 4.0 * double(s.p) * (13.0 + double(s.k));
+  return 4.0 * double(s.p) * (10.0 + double(s.k) + 3.0 * double(s.texels()));
 }
 
 }  // namespace
@@ -129,9 +143,10 @@ void plane_raster(vk::Recorder& rec, const RasterCameras& cameras, const RasterP
   }
   for (const Tensor* t : {&out.colour, &out.depth, &out.front_id}) {
     if (!t->defined()) continue;
-    for (const Tensor* in : {&cameras.intrinsics, &cameras.cam_to_world, &planes.normals, &planes.offsets,
-                             &planes.centres, &planes.axes, &planes.radii, &planes.colours})
-      require_safe_alias(*t, *in, false, kOp);
+    for (const Tensor* in :
+         {&cameras.intrinsics, &cameras.cam_to_world, &planes.normals, &planes.offsets, &planes.centres,
+          &planes.axes, &planes.radii, &planes.colours, &planes.texture_radius})
+      if (in->defined()) require_safe_alias(*t, *in, false, kOp);
   }
   vk::Context& ctx = cameras.intrinsics.context();
   const auto& pipe = ctx.pipelines().get("plane_raster/forward", vk::SpecConstants()
@@ -170,6 +185,7 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
     require_f32(g, params[i]->shape(), names[i]);
     require_safe_alias(g, grad_colour, false, kOp);
     for (const Tensor* in : params) require_safe_alias(g, *in, false, kOp);
+    if (planes.texture_radius.defined()) require_safe_alias(g, planes.texture_radius, false, kOp);
     want |= 1u << i;
     if (outs[i]->accumulate) accumulate |= 1u << i;
   }
@@ -180,7 +196,7 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
   const uint64_t block = kBlock;
   const uint64_t chunk = std::max<uint64_t>(block, options.record_budget_bytes / per_pixel / block * block);
   const uint64_t chunk_pixels = std::min<uint64_t>(chunk, div_up(pixels, block) * block);
-  const uint64_t blocks = div_up(pixels, block), slots = 13 + uint64_t(s.k);
+  const uint64_t blocks = div_up(pixels, block), slots = 10 + uint64_t(s.k) + 3 * uint64_t(s.texels());
   require(
       blocks + 64 <= loop_iteration_limit(ctx.caps()), kOp,
       shape_text(s) + ": too many pixels for the reduction's block loop on device '" + ctx.caps().name + "'");
@@ -193,8 +209,11 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
   const auto& records_pipe = ctx.pipelines().get("plane_raster/grad_records",
                                                  vk::SpecConstants().set(0, kLocal1D).set(1, uint32_t(s.p)));
   const auto& partials_pipe =
-      ctx.pipelines().get("plane_raster/grad_partials",
-                          vk::SpecConstants().set(0, kLocal1D).set(1, uint32_t(block)).set(2, uint32_t(s.k)));
+      ctx.pipelines().get("plane_raster/grad_partials", vk::SpecConstants()
+                                                            .set(0, kLocal1D)
+                                                            .set(1, uint32_t(block))
+                                                            .set(2, uint32_t(s.k))
+                                                            .set(3, uint32_t(s.texels())));
   const std::string shape = shape_text(s);
   auto args = input_args(cameras, planes, pack_planes(rec, planes, s));
   args.push_back(grad_colour.arg());
@@ -204,7 +223,7 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
     const uint64_t count = std::min(chunk_pixels, pixels - begin);
     Push push = push_of(s, options, begin, count);
     push.block_begin = uint32_t(begin / block);
-    // Per (pixel, plane): the hit test and cull (~30 flops). The records (16 floats per covering hit)
+    // Per (pixel, plane): the hit test and cull (~30 flops). The records (20 floats per covering hit)
     // depend on the scene and are not counted: bytes are the inputs, grad_colour and slot_of.
     rec.dispatch(records_pipe, args, push, grid_1d(count),
                  {"plane_raster_grad_records", shape, double(count) * double(s.p) * 30.0,
@@ -215,7 +234,9 @@ void plane_raster_backward(vk::Recorder& rec, const RasterCameras& cameras, cons
                  {"plane_raster_grad_partials", shape, 0,
                   4.0 * double(count) * double(s.p) + 4.0 * double(chunk_blocks * s.p * slots)});
   }
-  const struct { uint32_t planes, bins, blocks; } rp{uint32_t(s.p), uint32_t(s.k), uint32_t(blocks)};
+  const struct {
+    uint32_t planes, bins, blocks, colour_values;
+  } rp{uint32_t(s.p), uint32_t(s.k), uint32_t(blocks), uint32_t(3 * s.texels())};
   const auto& reduce_pipe = ctx.pipelines().get(
       "plane_raster/grad_reduce", vk::SpecConstants().set(0, kLocal1D).set(1, want).set(2, accumulate));
   // Gradients not asked for are never written (WANT); their bindings take a one-float stand-in.

@@ -17,15 +17,22 @@
 //     θ_k = 2πk / K, linearly interpolated in θ (periodic). Why samples, not the paper's MLP: the op stays
 //     exact and cheap, and an MLP f_b (or any other boundary model) is fitted on top by the caller through
 //     dL/dradii, evaluated at the fixed angles θ_k;
-//   colours (P, 3): one colour per plane. The paper's colour function f_c(θ, r) is not in this op yet (it
-//     needs a per-plane polar texture, bilinear in (θ, r), with its gradient to θ and r).
+//   colours (P, 3) or (P, T, R, 3): the colour function f_c(θ, r) as a per-plane polar texture, bilinear in
+//     (θ, r): texel (t, j) at θ_t = 2πt / T (periodic in θ) and r_j = j · texture_radius[i] / (R - 1), r
+//     beyond texture_radius clamped to the last ring (no gradient to r there); (P, 3) is T = R = 1, one
+//     colour per plane. Why a texture and not the paper's MLP: the bilinear colour and its derivatives to θ,
+//     r and the texels are exact and cheap in the shader, and a texture bakes straight into the export; an
+//     MLP f_c is fitted on top by the caller through dL/dcolours at the texel positions, as f_b through
+//     dradii. T, R >= 1, T·R <= kMaxRasterTexels (pass 2 keeps a plane's texel sums in private memory);
+//   texture_radius (P) f32 > 0: the radial extent of each plane's texture, required when R > 1 (a constant:
+//     no gradient; a plane whose extent is <= 0 shows its last ring only).
 // Per pixel: every plane whose |cos(ray, normal)| exceeds parallel_eps (default 1e-4) and whose hit lies
 // beyond near (default 1e-3) is a hit; hits are sorted by depth (ties by plane index) and composited front to
 // back:
 //   σ_i = σ((f_b(θ_i) - r_i) / τ),  α_i = max(σ_i - 1e-6, 0) / (1 - 1e-6)  (a coverage floor: continuous,
 //   and exactly 0 beyond max_k radii + 13.8·τ, so such hits are culled before the angle, the boundary and
 //   the sort; the per-pixel work scales with the planes that can cover the pixel),
-//   T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i + T_N · background.
+//   T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i(θ_i, r_i) + T_N · background.
 // Outputs: colour (V, H, W, 3) f32; depth (V, H, W) f32 = the camera depth of the first hit with α > 0.5
 // (0 where none); front_id (V, H, W) i32 = that hit's plane index (-1 where none). Depth and id are not
 // differentiable (piecewise constant); both are optional.
@@ -33,11 +40,13 @@
 // Backward (colour only): dL/d normals, offsets, centres, axes, radii, colours. The depth order of the hits
 // is piecewise constant and gets no gradient (the compositing makes coverage continuous; only the swap of
 // two planes' order at their intersection line is a discontinuity). Within 1e-6 of a centre the angle
-// carries no gradient. Deterministic, no float atomics: pass 1 writes one record (16 floats) per
+// carries no gradient. The texture's colour gradient flows to θ and r (so to the geometry) and to the four
+// texels of each hit. Deterministic, no float atomics: pass 1 writes one record (20 floats) per
 // pixel and covering hit, and a (pixel, plane) slot table, for a chunk of pixels sized to
 // options.record_budget_bytes (room for P records per pixel); pass 2 sums each plane's records over a
 // block of 1024 pixels in pixel order; pass 3 sums the blocks per parameter in block order. Chunks hold
 // whole blocks, so the result does not depend on the budget.
+// Scratch: the block partials hold 4 · (V·H·W / 1024) · P · (10 + K + 3·T·R) bytes.
 // Limits: P <= kMaxRasterPlanes (the per-pixel insertion sort stays within llvmpipe's loop cap); the
 // backward's block count V·H·W / 1024 within the loop cap (about 67M pixels on llvmpipe).
 #pragma once
@@ -52,6 +61,7 @@ namespace uniplane::ops {
 
 constexpr int64_t kMaxRasterPlanes = 256;
 constexpr int64_t kMaxRasterBins = 256;
+constexpr int64_t kMaxRasterTexels = 1024;
 
 struct RasterCameras {
   Tensor intrinsics;    // (V, 4)
@@ -60,7 +70,9 @@ struct RasterCameras {
 };
 
 struct RasterPlanes {
-  Tensor normals, offsets, centres, axes, radii, colours;  // (P, 3), (P), (P, 3), (P, 3), (P, K), (P, 3)
+  Tensor normals, offsets, centres, axes, radii,
+      colours;            // (P, 3), (P), (P, 3), (P, 3), (P, K), (P, [T, R,] 3)
+  Tensor texture_radius;  // (P), required when R > 1
 };
 
 struct PlaneRasterOptions {

@@ -34,6 +34,9 @@ struct ContextOptions {
   uint32_t workgroup_count_limit = 0;  // 0: the device limit; smaller values exercise dispatch splitting
   KernelTarget kernels = KernelTarget::automatic;
   MemoryOptions memory;
+  // Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp replaces shader
+  // <name> (engine/vk/shader_override.h). Empty: every shader embedded.
+  std::string shader_dir;
 };
 
 // An application's device for the engine to use. Fill in what *was enabled* when the app created the

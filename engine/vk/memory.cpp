@@ -159,11 +159,13 @@ uint32_t MemoryAllocator::new_block(uint32_t type, MemoryKind kind, VkDeviceSize
       blocks[i] = std::move(b);
       ++stats_.blocks;
       stats_.reserved_bytes += size;
+      stats_.peak_reserved_bytes = std::max(stats_.peak_reserved_bytes, stats_.reserved_bytes);
       return i;
     }
   blocks.push_back(std::move(b));
   ++stats_.blocks;
   stats_.reserved_bytes += size;
+  stats_.peak_reserved_bytes = std::max(stats_.peak_reserved_bytes, stats_.reserved_bytes);
   return uint32_t(blocks.size() - 1);
 }
 
@@ -252,6 +254,12 @@ void MemoryAllocator::release(const Allocation& a) {
     ++stats_.cached_blocks;
     evict_cached(options_.dedicated_cache_bytes);
   }
+}
+
+void MemoryAllocator::reset_peaks() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.peak_used_bytes = stats_.used_bytes;
+  stats_.peak_reserved_bytes = stats_.reserved_bytes;
 }
 
 MemoryStats MemoryAllocator::stats() const {

@@ -51,6 +51,7 @@ struct Allocation {
 struct MemoryStats {
   // blocks and reserved_bytes include the cached (released, kept) dedicated blocks.
   uint64_t blocks = 0, reserved_bytes = 0, used_bytes = 0, peak_used_bytes = 0, live_allocations = 0;
+  uint64_t peak_reserved_bytes = 0;  // most VkDeviceMemory held at once (since creation or reset_peaks)
   uint64_t cached_blocks = 0, cached_bytes = 0;
   uint64_t dedicated_allocations = 0;  // fresh dedicated VkDeviceMemory allocations
   uint64_t dedicated_reuses = 0;       // dedicated requests served from the cache
@@ -74,6 +75,9 @@ class MemoryAllocator {
   // Whether tensors (MemoryKind::device) are mapped directly, so uploads are a memcpy.
   bool device_memory_mapped() const { return device_mapped_; }
   MemoryStats stats() const;
+  // Starts a new measurement window: the peaks become the current used and reserved bytes (per-stage
+  // and per-fragment peaks).
+  void reset_peaks();
   VkDeviceSize non_coherent_atom() const { return atom_; }
 
  private:

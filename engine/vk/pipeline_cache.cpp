@@ -7,9 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "engine/vk/context.h"
 #include "engine/vk/error.h"
+#include "engine/vk/shader_override.h"
 #include "engine/vk/shader_registry.h"
 
 namespace uniplane::vk {
@@ -139,6 +141,11 @@ void PipelineCache::save() const {
   fs::rename(tmp, file_);
 }
 
+std::vector<ShaderOverrideInfo> PipelineCache::shader_overrides() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return overrides_;
+}
+
 size_t PipelineCache::pipeline_count() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return pipelines_.size();
@@ -147,9 +154,17 @@ size_t PipelineCache::pipeline_count() const {
 const PipelineCache::Module& PipelineCache::module(std::string_view shader) {
   auto it = modules_.find(std::string(shader));
   if (it != modules_.end()) return it->second;
-  const auto words = find_shader(shader);
+  std::span<const uint32_t> words = find_shader(shader);
   Module m;
   m.iface = reflect_spirv(words, std::string(shader));
+  std::optional<ShaderOverride> edited;
+  if (!ctx_.options().shader_dir.empty())
+    edited = load_shader_override(ctx_.options().shader_dir, shader, words, m.iface);
+  if (edited) {
+    overrides_.push_back({std::string(shader), edited->path, edited->spirv_hash, edited->same_as_embedded});
+    words = edited->words;
+    m.iface = edited->iface;
+  }
   VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   ci.codeSize = words.size() * 4;
   ci.pCode = words.data();

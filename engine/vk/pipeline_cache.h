@@ -19,6 +19,13 @@ namespace uniplane::vk {
 
 class Context;
 
+// A shader the context took from ContextOptions::shader_dir instead of the embedded SPIR-V.
+struct ShaderOverrideInfo {
+  std::string name, path;
+  uint64_t spirv_hash = 0;
+  bool same_as_embedded = false;
+};
+
 // Specialization-constant values by constant_id, stored as raw 32-bit words.
 class SpecConstants {
  public:
@@ -69,6 +76,8 @@ class PipelineCache {
   size_t loaded_bytes() const { return loaded_bytes_; }
   size_t pipeline_count() const;
   double compile_seconds() const { return compile_seconds_; }
+  // The shaders loaded so far from ContextOptions::shader_dir, in load order.
+  std::vector<ShaderOverrideInfo> shader_overrides() const;
 
  private:
   struct Module {
@@ -85,6 +94,7 @@ class PipelineCache {
   mutable std::mutex mutex_;
   std::unordered_map<std::string, Module> modules_;
   std::unordered_map<std::string, std::unique_ptr<Pipeline>> pipelines_;
+  std::vector<ShaderOverrideInfo> overrides_;
 };
 
 }  // namespace uniplane::vk

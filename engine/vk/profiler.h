@@ -29,9 +29,21 @@ struct ProfileRow {
   std::string name;
   uint64_t calls = 0;
   double total_ms = 0, flops = 0, bytes = 0;
+  bool flops_known = true, bytes_known = true;  // every call declared them (else the table shows '-')
   double mean_us() const { return calls ? total_ms * 1e3 / double(calls) : 0; }
   double gflops() const { return total_ms > 0 ? flops / (total_ms * 1e6) : 0; }
   double gbps() const { return total_ms > 0 ? bytes / (total_ms * 1e6) : 0; }
+};
+
+// Rows of the table: one per op name, or one per shader (the SPIR-V the dispatches ran).
+enum class ProfileGroup { op, shader };
+
+// A named span of the run (a pipeline stage of one fragment): the dispatches events()[first, end) and the
+// peak device memory while it ran. Drawn as its own track in the Chrome trace.
+struct ProfiledRegion {
+  std::string name;
+  size_t first = 0, end = 0;
+  uint64_t peak_used_bytes = 0, peak_reserved_bytes = 0;
 };
 
 class Profiler {
@@ -40,8 +52,13 @@ class Profiler {
 
   void add(std::vector<ProfiledDispatch> dispatches);
   std::vector<ProfiledDispatch> events() const;
-  std::vector<ProfileRow> table() const;  // per op name, sorted by total time
-  std::string format_table() const;
+  // Sorted by total time. GFLOP/s and GB/s print as '-' for rows with a call that declared no FLOPs
+  // (or bytes): unknown, not zero.
+  std::vector<ProfileRow> table(ProfileGroup by = ProfileGroup::op) const;
+  std::string format_table(ProfileGroup by = ProfileGroup::op) const;
+  size_t event_count() const;
+  void add_region(ProfiledRegion region);
+  std::vector<ProfiledRegion> regions() const;
   double total_ms() const;
   void clear();
   // Writes {"traceEvents": [...]} atomically (temp file + rename).
@@ -51,6 +68,7 @@ class Profiler {
  private:
   mutable std::mutex mutex_;
   std::vector<ProfiledDispatch> events_;
+  std::vector<ProfiledRegion> regions_;
   uint64_t submissions_ = 0;
   std::string device_name_;
 };

@@ -1,5 +1,6 @@
 // The SPIR-V of every shaders/**/*.comp, compiled at build time and embedded (cmake/Shaders.cmake).
-// No shader file is read at run time.
+// No shader file is read at run time, except edited ones from ContextOptions::shader_dir
+// (shader_override.h).
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,7 @@
 // `uniplane baseline ransac DIR --out OUT`: the depth-based peer of the paper's tables: the TSDF mesh of
 // `uniplane gt` plus sequential RANSAC (host/gt/sequential_ransac.h), exported like any prediction
-// (planes.json, planes_mesh.ply), so `uniplane eval` scores it.
+// (planes.json, planes_mesh.ply) in the input's own world frame, so `uniplane eval` scores it against GT
+// in that frame.
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -29,6 +30,7 @@ void add_baseline_command(CLI::App& app, GlobalOptions& g) {
   auto* baseline =
       app.add_subcommand("baseline", "Baselines exported like predictions (uniplane eval scores them)");
   baseline->require_subcommand(1);
+  add_baseline_neuralrecon(*baseline, g);
   auto* cmd = baseline->add_subcommand("ransac", "TSDF mesh of the RGB-D frames + sequential RANSAC planes");
   auto a = std::make_shared<BaselineArgs>();
   add_scene_mesh_options(*cmd, a->mesh);
@@ -56,7 +58,9 @@ void add_baseline_command(CLI::App& app, GlobalOptions& g) {
     host::set_plane_frames(set, sm.scene, sm.frames, vis);
     std::cout << "sequential RANSAC: " << set.planes.size() << " planes ("
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count() << " s)\n";
-    const auto files = host::write_plane_outputs(a->mesh.out, set, sm.mesh);
+    // Built in the reader's z-up world, written in the input's own (the alignment stays in run.json).
+    const auto files =
+        host::write_plane_outputs_in_input_world(a->mesh.out, set, sm.mesh, sm.scene.alignment);
     std::cout << "wrote " << files.planes_json << ", " << files.planes_glb << ", " << files.planes_mesh
               << ", " << files.mesh << ", run.json\n";
     nlohmann::json run = host::scene_mesh_report(sm, a->mesh.fusion);
@@ -68,6 +72,7 @@ void add_baseline_command(CLI::App& app, GlobalOptions& g) {
                      {"min_plane_vertices", a->ransac.min_plane_vertices},
                      {"seed", a->ransac.seed}};
     run["planes"] = set.planes.size();
+    run["frame"] = "input world (the pose files' frame)";
     host::write_file_atomically(a->mesh.out + "/run.json", run.dump(2) + "\n");
     if (!a->render.empty()) {
       host::render_planes_png(a->render, set, {});

@@ -1,7 +1,8 @@
 // `uniplane gt DIR --out OUT`: plane ground truth from an RGB-D sequence: TSDF fusion of the depth on the
 // GPU, marching cubes, plane segmentation of the mesh (host/gt/plane_segmentation.h), written as
 // planes.json, planes.glb (colours and textures from the fused colour), planes_mesh.ply (PlanarRecon's id
-// colours) and tsdf_mesh.ply (RGB vertex colours).
+// colours) and tsdf_mesh.ply (RGB vertex colours), all in the input's own world frame (built in the z-up
+// world; run.json keeps the alignment). The --render picture looks at the z-up world.
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -63,7 +64,9 @@ void add_gt_command(CLI::App& app, GlobalOptions& g) {
     for (const auto& p : set.planes) area += p.area();
     std::cout << set.planes.size() << " planes, " << area << " m², " << planar << " of "
               << sm.mesh.vertices.size() << " mesh vertices planar (" << seg_seconds << " s)\n";
-    const auto files = host::write_plane_outputs(a->mesh.out, set, sm.mesh);
+    // Built in the reader's z-up world, written in the input's own (the alignment stays in run.json).
+    const auto files =
+        host::write_plane_outputs_in_input_world(a->mesh.out, set, sm.mesh, sm.scene.alignment);
     std::cout << "wrote " << files.planes_json << ", " << files.planes_glb << ", " << files.planes_mesh
               << ", " << files.mesh << ", run.json\n";
     nlohmann::json run = host::scene_mesh_report(sm, a->mesh.fusion);
@@ -73,6 +76,7 @@ void add_gt_command(CLI::App& app, GlobalOptions& g) {
         {"merge_angle_deg", a->seg.merge_angle_deg}, {"min_area", a->seg.min_area},
         {"min_vertices", a->seg.min_vertices},       {"seconds", seg_seconds}};
     run["planes"] = set.planes.size();
+    run["frame"] = "input world (the pose files' frame)";
     host::write_file_atomically(a->mesh.out + "/run.json", run.dump(2) + "\n");
     if (!a->render.empty()) {
       host::render_planes_png(a->render, set, {});

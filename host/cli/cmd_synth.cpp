@@ -42,7 +42,7 @@ void add_synth_command(CLI::App& app, GlobalOptions& g) {
   auto* cmd = app.add_subcommand(
       "synth",
       "Generate procedural indoor scenes with exact plane ground truth, rendered on the GPU, in the "
-      "ScanNet layout plus planes.json, planes_mesh.ply and plane_id/<i>.png");
+      "ScanNet layout plus planes.json, planes_mesh.ply (the observed surfaces) and plane_id/<i>.png");
   auto a = std::make_shared<SynthArgs>();
   cmd->add_option("--out", a->out, "Output folder; scene i goes to OUT/synth_s<seed>_<iii>")->required();
   cmd->add_option("--scenes", a->scenes, "Number of scenes")
@@ -101,7 +101,8 @@ void add_synth_command(CLI::App& app, GlobalOptions& g) {
       };
       const auto r = host::synth::write_synth_scene(ctx, dir, seed, a->write, progress);
       std::cout << r.dir << ": " << r.frames << " frames, " << r.planes_listed << " planes ("
-                << r.planes_generated << " generated), " << int(r.render_ms_per_frame + 0.5)
+                << r.planes_generated << " generated, " << int(100 * r.observed_fraction + 0.5)
+                << "% of their surface observed), " << int(r.render_ms_per_frame + 0.5)
                 << " ms/frame render, " << duration(r.total_s) << " total\n";
     }
     if (!a->contact_sheet.empty()) {

@@ -17,6 +17,7 @@ struct GlobalOptions {
   std::string cache_dir;         // --cache-dir (pipeline cache); default ~/.cache/uniplane
   bool no_cache = false;         // --no-cache
   std::string kernels = "auto";  // --kernels auto|cpu|gpu
+  std::string shader_dir;        // --shader-dir: edited GLSL in place of the embedded SPIR-V
 };
 
 void add_global_options(CLI::App& app, GlobalOptions& g);
@@ -41,7 +42,14 @@ void add_info_command(CLI::App& app, GlobalOptions& g);
 void add_synth_command(CLI::App& app, GlobalOptions& g);
 void add_gt_command(CLI::App& app, GlobalOptions& g);
 void add_baseline_command(CLI::App& app, GlobalOptions& g);
+void add_baseline_neuralrecon(CLI::App& baseline, GlobalOptions& g);  // cmd_baseline_neuralrecon.cpp
 void add_render_command(CLI::App& app, GlobalOptions& g);
 void add_detect_command(CLI::App& app, GlobalOptions& g);
+void add_train_command(CLI::App& app, GlobalOptions& g);
+void add_plot_command(CLI::App& app, GlobalOptions& g);
+void add_reconstruct_command(CLI::App& app, GlobalOptions& g);
+void add_batch_command(CLI::App& app, GlobalOptions& g);
+void add_profile_command(CLI::App& app, GlobalOptions& g);
+void add_refine_command(CLI::App& app, GlobalOptions& g);  // cmd_refine.cpp
 
 }  // namespace uniplane::cli

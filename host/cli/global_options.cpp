@@ -20,6 +20,9 @@ void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.add_flag("--no-cache", g.no_cache, "Do not read or write the pipeline cache");
   app.add_option("--kernels", g.kernels, "Shader formulations: auto (by device type), cpu or gpu")
       ->check(CLI::IsMember({"auto", "cpu", "gpu"}));
+  app.add_option("--shader-dir", g.shader_dir,
+                 "Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp "
+                 "replaces shader <name> (e.g. DIR/elementwise/unary.comp); its interface must not change");
 }
 
 vk::ContextOptions context_options(const GlobalOptions& g) {
@@ -27,6 +30,7 @@ vk::ContextOptions context_options(const GlobalOptions& g) {
   o.device = g.device;
   o.validation = g.validation;
   o.profile = !g.profile.empty();
+  o.shader_dir = g.shader_dir;
   o.kernels = g.kernels == "cpu"   ? vk::KernelTarget::cpu
               : g.kernels == "gpu" ? vk::KernelTarget::gpu
                                    : vk::KernelTarget::automatic;

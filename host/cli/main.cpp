@@ -21,6 +21,12 @@ int main(int argc, char** argv) {
   uniplane::cli::add_baseline_command(app, global);
   uniplane::cli::add_render_command(app, global);
   uniplane::cli::add_detect_command(app, global);
+  uniplane::cli::add_train_command(app, global);
+  uniplane::cli::add_plot_command(app, global);
+  uniplane::cli::add_reconstruct_command(app, global);
+  uniplane::cli::add_batch_command(app, global);
+  uniplane::cli::add_profile_command(app, global);
+  uniplane::cli::add_refine_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

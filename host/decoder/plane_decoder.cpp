@@ -36,8 +36,8 @@ PlaneDecoder::PlaneDecoder(const PlaneDecoderConfig& config) : config_(config) {
   const double eps = config_.norm_eps;
   query_feat_ = &add_module<Embedding>("query_feat", config_.queries, h);
   query_embed_ = &add_module<Embedding>("query_embed", config_.queries, h);
-  if (config_.embedding_channels != h)
-    input_proj_ = &add_module<nn::Linear>("input_proj", config_.embedding_channels, h);
+  if (config_.input_channels() != h)
+    input_proj_ = &add_module<nn::Linear>("input_proj", config_.input_channels(), h);
   auto& cross = add_module<nn::Module>("transformer_cross_attention_layers");
   auto& self = add_module<nn::Module>("transformer_self_attention_layers");
   auto& ffn = add_module<nn::Module>("transformer_ffn_layers");
@@ -49,7 +49,7 @@ PlaneDecoder::PlaneDecoder(const PlaneDecoderConfig& config) : config_(config) {
   }
   decoder_norm_ = &add_module<nn::LayerNorm>("decoder_norm", h, float(eps));
   class_embed_ = &add_module<nn::Linear>("class_embed", h, 2);
-  mask_embed_ = &add_module<MaskEmbed>("mask_embed", h, config_.embedding_channels);
+  mask_embed_ = &add_module<MaskEmbed>("mask_embed", h, config_.input_channels());
 }
 
 DecoderPrediction PlaneDecoder::heads(vk::Recorder& rec, nn::Tape* tape, const Tensor& tgt, const Tensor& xi,
@@ -74,7 +74,7 @@ DecoderOutputs PlaneDecoder::forward(vk::Recorder& rec, nn::Tape* tape, const De
   const int64_t h = config_.hidden;
   if (!in.xi.defined() || in.xi.rank() != 2) throw Error("plane decoder: input xi must be (Nv, C_xi) f32");
   const int64_t nv = in.xi.dim(0);
-  check_input(in.xi, {nv, config_.embedding_channels}, DType::f32, "xi");
+  check_input(in.xi, {nv, config_.input_channels()}, DType::f32, "xi");
   check_input(in.positions, {nv, 3}, DType::f32, "positions");
   if (!in.key_rows.defined() || in.key_rows.rank() != 1)
     throw Error("plane decoder: input key_rows must be (Nk) i32");
@@ -129,7 +129,7 @@ DecoderOutputs PlaneDecoder::forward(vk::Recorder& rec, nn::Tape* tape, const De
 
 double PlaneDecoder::forward_flops(int64_t voxels, int64_t keys, int64_t track_queries) const {
   const double nq = double(config_.queries + track_queries), nk = double(keys),
-               cx = double(config_.embedding_channels);
+               cx = double(config_.input_channels());
   double f = input_proj_ ? 2.0 * nk * cx * double(config_.hidden) : 0.0;
   for (size_t l = 0; l < cross_.size(); ++l)
     f += cross_[l]->attention().forward_flops(int64_t(nq), keys) +

@@ -42,7 +42,8 @@
 namespace uniplane::decoder {
 
 struct DecoderInputs {
-  Tensor xi;         // (Nv, C_ξ) f32: the finest level's voxel embeddings
+  Tensor xi;         // (Nv, config.input_channels()) f32: the finest level's voxel embeddings ξ, followed by
+                     // their plane code (plane_code.h) when config.plane_code is on
   Tensor positions;  // (Nv, 3) f32: the voxels' centres in metres (the fragment's frame)
   Tensor key_rows;   // (Nk) i32: distinct rows of xi, 1 <= Nk <= Nv (select_key_rows)
   // The box the sine encoding normalises positions into (the fragment volume): origin and size in metres.

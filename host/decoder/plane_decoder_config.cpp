@@ -5,6 +5,7 @@
 
 #include "engine/ops/attention.h"
 #include "engine/vk/error.h"
+#include "host/decoder/plane_code.h"
 #include "host/volume_net/sparse_unet_config.h"
 
 namespace uniplane::decoder {
@@ -13,7 +14,7 @@ namespace {
 
 const char* kFields =
     "hidden, heads, layers, queries, ffn, embedding_channels, key_threshold, key_cap, key_cap_rule, "
-    "position_temperature, norm_eps, masked_attention";
+    "position_temperature, norm_eps, masked_attention, plane_code";
 
 int64_t integer_field(const nlohmann::json& v, const std::string& source, const std::string& key) {
   if (!v.is_number_integer()) throw Error(source + ": plane decoder \"" + key + "\" must be an integer");
@@ -35,6 +36,10 @@ void check_range(int64_t v, int64_t lo, int64_t hi, const std::string& source, c
 
 const char* key_cap_rule_name(KeyCapRule r) {
   return r == KeyCapRule::random ? "random" : "top_occupancy";
+}
+
+int64_t PlaneDecoderConfig::input_channels() const {
+  return embedding_channels + (plane_code ? kPlaneCodeChannels : 0);
 }
 
 PlaneDecoderConfig PlaneDecoderConfig::small() {
@@ -96,6 +101,9 @@ PlaneDecoderConfig PlaneDecoderConfig::from_json(const nlohmann::json& j, const 
       if (!value.is_boolean())
         throw Error(source + ": plane decoder \"masked_attention\" must be true or false");
       c.masked_attention = value.get<bool>();
+    } else if (key == "plane_code") {
+      if (!value.is_boolean()) throw Error(source + ": plane decoder \"plane_code\" must be true or false");
+      c.plane_code = value.get<bool>();
     } else {
       throw Error(source + ": unknown plane decoder config field \"" + key + "\" (" + kFields + ")");
     }
@@ -116,7 +124,8 @@ nlohmann::json PlaneDecoderConfig::to_json() const {
           {"key_cap_rule", key_cap_rule_name(key_cap_rule)},
           {"position_temperature", position_temperature},
           {"norm_eps", norm_eps},
-          {"masked_attention", masked_attention}};
+          {"masked_attention", masked_attention},
+          {"plane_code", plane_code}};
 }
 
 void PlaneDecoderConfig::validate(const std::string& source) const {

@@ -28,6 +28,12 @@
 //   "norm_eps":    epsilon of every LayerNorm (PyTorch's default). Default 1e-5.
 //   "masked_attention": the cross-attention sees only the keys the previous prediction's mask holds
 //                  (Mask2Former); false attends to every key (MaskFormer-style, for ablations). Default true.
+//   "plane_code":  the decoder reads ξ' = [ξ, plane code] instead of ξ: each voxel's own plane prediction
+//                  (normal, offset, centre vote) as kPlaneCodeChannels fixed, sign-free features
+//                  (host/decoder/plane_code.h), detached. With them a query's mask logit e·ξ' can express
+//                  minus the squared distance between a voxel's plane and the query's, so the masks start
+//                  from the geometry the heads already predict instead of waiting for ξ to learn it.
+//                  Default false (the paper's ξ alone).
 // Presets: "small" = the defaults (the CPU default); "paper" = hidden 256, 8 heads, 9 layers, 100 queries,
 // FFN 2048, key cap 65536 (Mask2Former's COCO settings with UniPlane's query count).
 #pragma once
@@ -58,6 +64,7 @@ struct PlaneDecoderConfig {
   double position_temperature = 10000;
   double norm_eps = 1e-5;
   bool masked_attention = true;
+  bool plane_code = false;
 
   static PlaneDecoderConfig small();
   static PlaneDecoderConfig paper();
@@ -75,6 +82,8 @@ struct PlaneDecoderConfig {
   // Channels of the sine encoding of a key's position: the largest multiple of 6 (sin and cos per axis)
   // not above `hidden`; the encoding is zero-padded to `hidden` columns.
   int64_t position_channels() const { return hidden / 6 * 6; }
+  // Channels of the decoder's voxel input: C_ξ, plus the plane code's when plane_code is on.
+  int64_t input_channels() const;
 };
 
 // A preset name, or the path of a JSON file holding the config.

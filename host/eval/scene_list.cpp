@@ -2,39 +2,30 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "engine/vk/error.h"
+#include "host/util/manifest_lines.h"
 
 namespace uniplane::host {
 
 namespace fs = std::filesystem;
 
 std::vector<SceneInput> scenes_from_manifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the manifest (missing or unreadable)");
-  const fs::path base = fs::path(path).parent_path();
-  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).string(); };
+  const ManifestFile f = read_manifest_lines(path, "the manifest");
   std::vector<SceneInput> scenes;
   std::set<std::string> names;
-  std::string line;
-  for (int line_no = 1; std::getline(in, line); ++line_no) {
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::istringstream words(line);
-    std::vector<std::string> w;
-    for (std::string s; words >> s;) w.push_back(s);
-    if (w.empty()) continue;
+  for (const ManifestLine& l : f.lines) {
+    const std::vector<std::string>& w = l.words;
     if (w.size() != 2 && w.size() != 3)
-      throw Error(path + ":" + std::to_string(line_no) + ": expected \"NAME PRED GT\" or \"PRED GT\", got " +
-                  std::to_string(w.size()) + " fields");
+      throw Error(f.at(l) + "expected \"NAME PRED GT\" or \"PRED GT\", got " + std::to_string(w.size()) +
+                  " fields");
     SceneInput s;
-    s.pred = resolve(w[w.size() - 2]);
-    s.gt = resolve(w[w.size() - 1]);
+    s.pred = f.resolve(w[w.size() - 2]);
+    s.gt = f.resolve(w[w.size() - 1]);
     s.name = w.size() == 3 ? w[0] : fs::path(w[1]).filename().string();
     if (!names.insert(s.name).second)
-      throw Error(path + ":" + std::to_string(line_no) + ": the scene name \"" + s.name + "\" appears twice");
+      throw Error(f.at(l) + "the scene name \"" + s.name + "\" appears twice");
     scenes.push_back(std::move(s));
   }
   if (scenes.empty()) throw Error(path + ": the manifest lists no scenes");

@@ -1,49 +1,65 @@
 #include "host/fragments/fragments.h"
 
-#include "host/fragments/keyframes.h"
+#include "host/fragments/fragment_planner.h"
 
 namespace uniplane::host {
-namespace {
+
+FragmentPlanner::FragmentPlanner(const FragmentConfig& config) : config_(config), selector_(config) {
+  validate(config);
+}
+
+FragmentPlanner::Offer FragmentPlanner::offer(size_t index, const Eigen::Matrix4d& camera_to_world) {
+  Offer o;
+  if (!selector_.offer(camera_to_world)) return o;
+  o.keyframe = true;
+  group_.push_back(index);
+  if (static_cast<int>(group_.size()) == config_.views_per_fragment) {
+    o.completed = std::move(group_);
+    group_.clear();
+    if (config_.first_frame_after_fragment_is_keyframe) selector_.restart();
+  }
+  return o;
+}
+
+std::vector<size_t> FragmentPlanner::take_tail() {
+  std::vector<size_t> tail = std::move(group_);
+  group_.clear();
+  return tail;
+}
 
 Fragment make_fragment(int id, std::vector<size_t> frames, const std::vector<CameraView>& views,
                        const FragmentConfig& config) {
   Fragment f;
   f.id = id;
   f.partial = static_cast<int>(frames.size()) < config.views_per_fragment;
-  std::vector<CameraView> subset;
-  for (size_t i : frames) subset.push_back(views[i]);
   f.frames = std::move(frames);
-  f.frustums = frustum_union(subset, config.frustum_depth_m);
+  f.frustums = frustum_union(views, config.frustum_depth_m);
   f.volume = place_fragment_volume(f.frustums, config);
   f.volume_voxels = config.volume_voxels;
   f.voxel_size_m = config.voxel_size_m;
   return f;
 }
 
-}  // namespace
-
 FragmentPlan plan_fragments(const std::vector<CameraView>& views, const FragmentConfig& config) {
-  validate(config);
+  FragmentPlanner planner(config);
   FragmentPlan plan;
-  KeyframeSelector selector(config);
-  std::vector<size_t> group;
+  auto add = [&](std::vector<size_t> frames) {
+    std::vector<CameraView> subset;
+    for (size_t i : frames) subset.push_back(views[i]);
+    plan.fragments.push_back(
+        make_fragment(static_cast<int>(plan.fragments.size()), std::move(frames), subset, config));
+  };
   for (size_t i = 0; i < views.size(); ++i) {
-    if (!selector.offer(views[i].pose)) continue;
-    plan.keyframes.push_back(i);
-    group.push_back(i);
-    if (static_cast<int>(group.size()) == config.views_per_fragment) {
-      plan.fragments.push_back(
-          make_fragment(static_cast<int>(plan.fragments.size()), std::move(group), views, config));
-      group.clear();
-      if (config.first_frame_after_fragment_is_keyframe) selector.restart();
-    }
+    FragmentPlanner::Offer o = planner.offer(i, views[i].pose);
+    if (o.keyframe) plan.keyframes.push_back(i);
+    if (!o.completed.empty()) add(std::move(o.completed));
   }
-  if (!group.empty()) {
+  std::vector<size_t> tail = planner.take_tail();
+  if (!tail.empty()) {
     if (config.keep_partial_tail)
-      plan.fragments.push_back(
-          make_fragment(static_cast<int>(plan.fragments.size()), std::move(group), views, config));
+      add(std::move(tail));
     else
-      plan.dropped_keyframes = group.size();
+      plan.dropped_keyframes = tail.size();
   }
   return plan;
 }

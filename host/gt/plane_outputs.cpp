@@ -1,11 +1,14 @@
 #include "host/gt/plane_outputs.h"
 
+#include <Eigen/LU>
+
 #include <filesystem>
 
 #include "engine/vk/error.h"
 #include "host/export/glb_writer.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
+#include "host/planes/plane_transform.h"
 
 namespace uniplane::host {
 
@@ -81,6 +84,15 @@ PlaneOutputFiles write_plane_outputs(const std::string& dir, const PlaneSet& set
     write_ply(files.mesh, mesh);
   }
   return files;
+}
+
+PlaneOutputFiles write_plane_outputs_in_input_world(const std::string& dir, const PlaneSet& aligned_set,
+                                                    const PlyMesh& aligned_mesh,
+                                                    const WorldAlignment& alignment,
+                                                    const std::string& mesh_name) {
+  const Eigen::Matrix4d input_from_world = alignment.world_from_input.inverse();
+  return write_plane_outputs(dir, transform_plane_set(aligned_set, input_from_world),
+                             transform_mesh(aligned_mesh, input_from_world), mesh_name);
 }
 
 }  // namespace uniplane::host

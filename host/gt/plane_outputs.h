@@ -9,6 +9,7 @@
 
 #include "host/export/ply_mesh.h"
 #include "host/gt/plane_segmentation.h"
+#include "host/io/scene.h"
 #include "host/planes/plane_set.h"
 #include "host/planes/plane_texture.h"
 
@@ -31,5 +32,11 @@ struct PlaneOutputFiles {
 // faces) DIR/<mesh_name>. Throws Error naming the file that could not be written.
 PlaneOutputFiles write_plane_outputs(const std::string& dir, const PlaneSet& set, const PlyMesh& mesh,
                                      const std::string& mesh_name = "tsdf_mesh.ply");
+// The same for a plane set and mesh built in the reader's z-up world: both are written in the user's own
+// world frame (DESIGN.md §3), moved there by the inverse of alignment.world_from_input.
+PlaneOutputFiles write_plane_outputs_in_input_world(const std::string& dir, const PlaneSet& aligned_set,
+                                                    const PlyMesh& aligned_mesh,
+                                                    const WorldAlignment& alignment,
+                                                    const std::string& mesh_name = "tsdf_mesh.ply");
 
 }  // namespace uniplane::host

@@ -4,7 +4,11 @@
 // the normal within `normal_angle_deg`), keeps the best proposal's largest mesh-connected inlier set
 // (PlanarRecon connects through the TSDF with a max-pool of kernel 5; we use the mesh's edges), refits
 // it by least squares and removes it; it stops when the best set has fewer than `min_proposal_vertices`.
+// The same rounds run on a point cloud with normals and a neighbour graph (PointGraph), for predicted
+// voxels (host/gt/voxel_cloud.h).
 #pragma once
+
+#include <Eigen/Core>
 
 #include <cstdint>
 #include <vector>
@@ -27,5 +31,17 @@ struct SequentialRansacOptions {
 
 // Planes ordered as found; vertex_plane -1 for vertices in no plane. Throws Error for bad options.
 PlaneSegmentation sequential_ransac(const PlyMesh& mesh, const SequentialRansacOptions& options);
+
+// A point cloud as the rounds need it: unit normals (zero for a point that cannot seed or join a plane)
+// and the neighbour graph the connected parts are taken in (CSR, symmetric).
+struct PointGraph {
+  std::vector<Eigen::Vector3d> points, normals;
+  std::vector<int> offsets{0};  // neighbours of v: neighbours[offsets[v] .. offsets[v+1])
+  std::vector<int> neighbours;
+};
+
+// The same rounds on a point cloud (vertex_plane indexes the points; MeshPlane::area stays 0). Throws
+// Error for bad options or an inconsistent graph.
+PlaneSegmentation sequential_ransac(const PointGraph& cloud, const SequentialRansacOptions& options);
 
 }  // namespace uniplane::host

@@ -54,15 +54,17 @@ Eigen::Matrix3d rotation_up_to_z(const Eigen::Vector3d& up) {
   return Eigen::Quaterniond::FromTwoVectors(up.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
-void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options) {
-  WorldAlignment& a = scene.alignment;
+WorldAlignment compute_world_alignment(const std::vector<Eigen::Matrix4d>& poses, bool has_depth,
+                                       const std::function<std::vector<SurfaceSample>()>& surfaces_of,
+                                       const std::string& gravity_file, bool world_z_up,
+                                       const SceneReadOptions& options) {
+  WorldAlignment a;
   std::ostringstream detail;
-  const std::filesystem::path gravity_path = std::filesystem::path(scene.root) / "gravity-direction.txt";
   std::error_code ec;
-  std::vector<SurfaceSample> samples;  // input world; decoded at most once
+  std::vector<SurfaceSample> samples;  // input world; made at most once
   bool sampled = false;
   auto surfaces = [&]() -> const std::vector<SurfaceSample>& {
-    if (!sampled) samples = sample_scene_surfaces(scene), sampled = true;
+    if (!sampled) samples = surfaces_of(), sampled = true;
     return samples;
   };
 
@@ -71,18 +73,19 @@ void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options)
       throw Error("--up " + vec(*options.up) + ": the up vector must be finite and non-zero");
     a.up_source = UpSource::option;
     a.up_input = options.up->normalized();
-  } else if (options.use_gravity_file && std::filesystem::is_regular_file(gravity_path, ec)) {
+  } else if (options.use_gravity_file && !gravity_file.empty() &&
+             std::filesystem::is_regular_file(gravity_file, ec)) {
     a.up_source = UpSource::gravity_file;
-    a.up_input = -read_gravity_file(gravity_path.string());
+    a.up_input = -read_gravity_file(gravity_file);
   } else if (world_z_up) {
     a.up_source = UpSource::layout;
     a.up_input = Eigen::Vector3d::UnitZ();
   } else if (options.estimate_up) {
-    const UpEstimate cams = estimate_up_from_cameras(poses_of(scene));
+    const UpEstimate cams = estimate_up_from_cameras(poses);
     a.up_source = UpSource::cameras;
     a.up_input = cams.up;
     detail << cams.detail;
-    if (options.refine_up_with_depth && scene.has_depth()) {
+    if (options.refine_up_with_depth && has_depth) {
       std::string why;
       if (auto refined = refine_up_with_normals(surfaces(), cams.up, &why)) {
         a.up_source = UpSource::cameras_and_depth;
@@ -97,7 +100,7 @@ void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options)
     a.up_input = Eigen::Vector3d::UnitZ();
   }
   if (a.up_source == UpSource::option || a.up_source == UpSource::gravity_file) {
-    const UpEstimate cams = estimate_up_from_cameras(poses_of(scene));
+    const UpEstimate cams = estimate_up_from_cameras(poses);
     std::ostringstream c;
     c.precision(3);
     c << "the camera-axes estimate " << vec(cams.up) << " is " << angle_deg(cams.up, a.up_input) << "° away";
@@ -107,7 +110,7 @@ void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options)
 
   const Eigen::Matrix3d R = rotation_up_to_z(a.up_input);
   std::vector<double> camera_z;
-  for (const auto& f : scene.frames) camera_z.push_back((R * f.pose.topRightCorner<3, 1>()).z());
+  for (const auto& p : poses) camera_z.push_back((R * p.topRightCorner<3, 1>()).z());
   std::nth_element(camera_z.begin(), camera_z.begin() + camera_z.size() / 2, camera_z.end());
   const double median_z = camera_z.empty() ? 0.0 : camera_z[camera_z.size() / 2];
 
@@ -116,7 +119,7 @@ void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options)
     floor = a.up_source == UpSource::layout ? FloorMode::keep : FloorMode::depth;
   a.floor_shift_m = 0;
   a.floor_source = "kept";
-  if (floor == FloorMode::depth && scene.has_depth()) {
+  if (floor == FloorMode::depth && has_depth) {
     std::vector<SurfaceSample> rotated = surfaces();
     for (auto& s : rotated) s.point = R * s.point, s.normal = R * s.normal;
     std::string why;
@@ -138,11 +141,19 @@ void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options)
   a.world_from_input = Eigen::Matrix4d::Identity();
   a.world_from_input.topLeftCorner<3, 3>() = R;
   a.world_from_input(2, 3) = a.floor_shift_m;
+  a.detail = detail.str();
+  return a;
+}
+
+void align_world(Scene& scene, bool world_z_up, const SceneReadOptions& options) {
+  const std::string gravity_file = (std::filesystem::path(scene.root) / "gravity-direction.txt").string();
+  scene.alignment = compute_world_alignment(
+      poses_of(scene), scene.has_depth(), [&] { return sample_scene_surfaces(scene); }, gravity_file,
+      world_z_up, options);
   for (auto& f : scene.frames) {
-    f.pose = a.world_from_input * f.pose;
+    f.pose = scene.alignment.world_from_input * f.pose;
     f.pose.row(3) << 0, 0, 0, 1;
   }
-  a.detail = detail.str();
 }
 
 }  // namespace uniplane::host

@@ -7,6 +7,7 @@
 #include "engine/vk/error.h"
 #include "host/fragments/fragment_occupancy.h"
 #include "host/io/image_files.h"
+#include "host/pipeline/image_fragment_inputs.h"
 
 namespace uniplane::pipeline {
 
@@ -40,24 +41,43 @@ void append_normalised(const cv::Mat& rgb, int width, int height, std::vector<fl
   }
 }
 
+FragmentInputs image_fragment_inputs(vk::Context& ctx, const host::Fragment& fragment,
+                                     const std::vector<cv::Mat>& images,
+                                     const std::vector<host::CameraView>& views, int width, int height) {
+  if (images.empty() || images.size() != views.size())
+    throw Error("fragment " + std::to_string(fragment.id) + ": " + std::to_string(images.size()) +
+                " images for " + std::to_string(views.size()) + " views (need one per view, at least one)");
+  FragmentInputs in;
+  in.grid = host::fragment_grid(fragment);
+  std::vector<float> pixels;
+  for (size_t k = 0; k < images.size(); ++k) {
+    const host::CameraView& v = views[k];
+    if (images[k].cols != v.width || images[k].rows != v.height)
+      throw Error("fragment " + std::to_string(fragment.id) + ", view " + std::to_string(k) +
+                  ": the image is " + std::to_string(images[k].cols) + "x" + std::to_string(images[k].rows) +
+                  ", its camera " + std::to_string(v.width) + "x" + std::to_string(v.height));
+    append_normalised(images[k], width, height, pixels);
+    in.views.push_back({v.pose, resized_intrinsics(v.K, v.width, v.height, width, height), width, height});
+  }
+  in.images = Tensor::from(ctx, {int64_t(in.views.size()), height, width, 3}, pixels, "fragment_images");
+  return in;
+}
+
 FragmentInputs scene_fragment_inputs(vk::Context& ctx, const host::Scene& scene,
                                      const host::Fragment& fragment, int width, int height) {
   if (fragment.frames.empty())
     throw Error("scene_fragment_inputs: fragment " + std::to_string(fragment.id) + " has no keyframes");
-  FragmentInputs in;
-  in.grid = host::fragment_grid(fragment);
-  std::vector<float> pixels;
+  std::vector<cv::Mat> images;
+  std::vector<host::CameraView> views;
   for (size_t i : fragment.frames) {
     if (i >= scene.frames.size())
       throw Error("scene_fragment_inputs: fragment " + std::to_string(fragment.id) + " names frame " +
                   std::to_string(i) + " of a " + std::to_string(scene.frames.size()) + "-frame scene");
     const host::Frame& f = scene.frames[i];
-    append_normalised(host::read_color_image(f.color_path, scene.width, scene.height), width, height, pixels);
-    in.views.push_back(
-        {f.pose, resized_intrinsics(f.K, scene.width, scene.height, width, height), width, height});
+    images.push_back(host::read_color_image(f.color_path, scene.width, scene.height));
+    views.push_back({f.pose, f.K, scene.width, scene.height});
   }
-  in.images = Tensor::from(ctx, {int64_t(in.views.size()), height, width, 3}, pixels, "fragment_images");
-  return in;
+  return image_fragment_inputs(ctx, fragment, images, views, width, height);
 }
 
 }  // namespace uniplane::pipeline

@@ -1,11 +1,14 @@
 #include "host/pipeline/pipeline.h"
 
+#include <array>
 #include <chrono>
 #include <memory>
 
+#include "engine/nn/functional_sparse.h"
 #include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
 #include "host/decoder/key_selection.h"
+#include "host/decoder/plane_code.h"
 #include "host/fragments/backproject_view.h"
 
 namespace uniplane::pipeline {
@@ -130,7 +133,7 @@ FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const F
 }
 
 void run_decoder(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in, uint64_t seed,
-                 FragmentOutputs& out, nn::Tape* tape) {
+                 FragmentOutputs& out, nn::Tape* tape, double key_threshold) {
   const int64_t n = out.coords.defined() ? out.coords.dim(0) : 0;
   std::vector<float> positions(size_t(n) * 3);
   if (n > 0) {
@@ -139,22 +142,34 @@ void run_decoder(vk::Context& ctx, const PipelineModel& model, const FragmentInp
       for (int a = 0; a < 3; ++a)
         positions[size_t(3 * i + a)] =
             float(in.grid.origin[size_t(a)] + coords[size_t(4 * i + a)] * in.grid.voxel_size);
-    out.key_rows = decoder::select_key_rows(out.occupancy.download<float>(), model.config().decoder, seed);
+    decoder::PlaneDecoderConfig keys = model.config().decoder;
+    if (key_threshold >= 0) keys.key_threshold = key_threshold;
+    out.key_rows = decoder::select_key_rows(out.occupancy.download<float>(), keys, seed);
   }
   out.positions = Tensor::from(ctx, {n, 3}, positions, "voxel_positions");
   out.decoder = {};
   if (out.key_rows.empty()) return;  // nothing occupied: no keys, no planes
 
   decoder::DecoderInputs di;
-  di.xi = out.embedding;
   di.positions = out.positions;
   di.key_rows = Tensor::from(ctx, {int64_t(out.key_rows.size())}, out.key_rows, "decoder_key_rows");
+  std::array<double, 3> centre{};
   for (int a = 0; a < 3; ++a) {
     di.origin[size_t(a)] = float(in.grid.origin[size_t(a)]);
     di.extent[size_t(a)] = float(in.grid.dims[size_t(a)] * in.grid.voxel_size);
+    centre[size_t(a)] = in.grid.origin[size_t(a)] + 0.5 * double(di.extent[size_t(a)]);
   }
   di.track_queries = in.track_queries;
   vk::Recorder rec(ctx);
+  di.xi = out.embedding;
+  if (model.config().decoder.plane_code) {
+    // The heads' predictions as constants: the code carries no gradient back into them.
+    const std::vector<float> code =
+        decoder::plane_code(positions, out.normal.download<float>(), out.offset.download<float>(),
+                            out.center.download<float>(), centre);
+    const Tensor k = Tensor::from(ctx, {n, decoder::kPlaneCodeChannels}, code, "plane_code");
+    di.xi = nn::concat_columns(rec, tape, out.embedding, k);
+  }
   out.decoder = model.decoder().forward(rec, tape, di);
   rec.submit_and_wait();
 }
@@ -176,16 +191,19 @@ FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const Fragm
     rec.submit_and_wait();
   }
   if (o.timings) o.timings->backbone_ms = ms_since(t0);
+  if (o.on_stage_end) o.on_stage_end("backbone");
 
   // 2. Coarse to fine: back-projection, sparse U-Net and occupancy per level, the keep rule, the
   //    finest level's plane heads and embeddings.
   FragmentOutputs out = run_volume(ctx, model, in, images, o, tape);
+  if (o.on_stage_end) o.on_stage_end("coarse_to_fine");
 
   // 3. Plane decoder: learned and track queries attend to the embeddings of the occupied finest voxels;
   //    class and mask logits per query after every layer.
   const auto t_decoder = Clock::now();
-  run_decoder(ctx, model, in, o.seed, out, tape);
+  run_decoder(ctx, model, in, o.seed, out, tape, o.key_threshold);
   if (o.timings) o.timings->decoder_ms = ms_since(t_decoder);
+  if (o.on_stage_end) o.on_stage_end("decoder");
 
   if (o.timings) o.timings->total_ms = ms_since(t0);
   return out;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,8 +67,14 @@ struct RunOptions {
   // predicted logits: the voxel sets no longer depend on the parameters (gradient checks, teacher-forced
   // training, the bench's --oracle). Needs the occupancy at every level's stride.
   bool keep_by_truth = false;
+  // >= 0: the decoder's keys are the finest voxels with occupancy probability >= this instead of the
+  // config's key_threshold (training: keys from the first step on, before the occupancy head has learned).
+  double key_threshold = -1;
   StageTimings* timings = nullptr;  // filled when set
   bool count_flops = false;         // with timings: the U-Net and head FLOPs per level (downloads maps)
+  // Called when a stage's work has finished on the device: "backbone", "coarse_to_fine", "decoder"
+  // (profiling: per-stage dispatches and peak memory).
+  std::function<void(const char* stage)> on_stage_end;
 };
 
 struct FragmentOutputs {
@@ -106,9 +113,10 @@ FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const F
                            nn::Tape* tape = nullptr);
 
 // The plane decoder on the finest level of `out` (fills positions, key_rows and decoder; submits and
-// waits). Keys are drawn with `seed`; in.track_queries join the learned queries.
+// waits). Keys are drawn with `seed` (probability >= key_threshold when that is >= 0, else the config's);
+// in.track_queries join the learned queries.
 void run_decoder(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in, uint64_t seed,
-                 FragmentOutputs& out, nn::Tape* tape = nullptr);
+                 FragmentOutputs& out, nn::Tape* tape = nullptr, double key_threshold = -1);
 
 // The whole fragment: sets the model's mode (train / eval), runs the backbone, the coarse-to-fine volume
 // and the plane decoder, and returns the finest level's predictions. With a tape (train mode only; the tape

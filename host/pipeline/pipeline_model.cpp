@@ -38,7 +38,12 @@ void PipelineConfig::validate(const std::string& source) const {
 }
 
 nlohmann::json PipelineConfig::to_json() const {
-  return {{"backbone", backbone.to_json()}, {"volume", volume.to_json()}, {"decoder", decoder.to_json()}};
+  nlohmann::json f;
+  host::to_json(f, fragments);
+  return {{"backbone", backbone.to_json()},
+          {"volume", volume.to_json()},
+          {"decoder", decoder.to_json()},
+          {"fragments", f}};
 }
 
 PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::string& source) {
@@ -51,8 +56,18 @@ PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::str
       c.volume = volume_net::SparseUNetConfig::from_json(value, source + " volume");
     else if (key == "decoder")
       c.decoder = decoder::PlaneDecoderConfig::from_json(value, source + " decoder");
+    else if (key == "training")
+      continue;  // provenance of trained weights (train config, data, command): read by people, not here
+    else if (key == "fragments")
+      try {
+        host::from_json(value, c.fragments);
+        host::validate(c.fragments);
+      } catch (const Error& e) {
+        throw Error(source + " fragments: " + e.what());
+      }
     else
-      throw Error(source + ": unknown field \"" + key + "\" (backbone, volume, decoder)");
+      throw Error(source + ": unknown field \"" + key +
+                  "\" (backbone, volume, decoder, fragments, training)");
   }
   c.validate(source);
   return c;
@@ -63,6 +78,24 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
   if (name == "small") {
     c.backbone = backbone::MnasFpnConfig::small();
     c.volume = volume_net::SparseUNetConfig::paper();
+  } else if (name == "paper") {
+    // PlanarRecon's input and networks with UniPlane's decoder (Mask2Former's COCO sizes, 100 queries).
+    c.backbone = backbone::MnasFpnConfig::paper();
+    c.volume = volume_net::SparseUNetConfig::paper();
+    c.decoder = decoder::PlaneDecoderConfig::paper();
+  } else if (name == "cpu") {
+    c.backbone = backbone::MnasFpnConfig{0.5, 96, 128};
+    c.volume.widths = {16, 32, 64, 48, 48};
+    c.volume.ratios = {1.0, 0.5, 0.5};
+    c.volume.embedding_channels = 16;
+    c.decoder.hidden = 64;
+    c.decoder.heads = 4;
+    c.decoder.layers = 3;
+    c.decoder.queries = 24;
+    c.decoder.ffn = 128;
+    c.decoder.key_cap = 8192;
+    c.fragments.volume_voxels = {48, 48, 48};
+    c.fragments.voxel_size_m = 0.08;
   } else if (name == "tiny") {
     c.backbone = backbone::MnasFpnConfig{0.25, 48, 64};
     c.volume = volume_net::SparseUNetConfig::tiny();
@@ -73,7 +106,7 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
     c.decoder.ffn = 32;
     c.decoder.key_cap = 2048;
   } else {
-    throw Error("pipeline config: unknown preset '" + name + "' (choose small or tiny)");
+    throw Error("pipeline config: unknown preset '" + name + "' (choose paper, small, cpu or tiny)");
   }
   c.volume.input_channels = level_input_channels(c.backbone, c.volume);
   c.decoder.embedding_channels = c.volume.embedding_channels;
@@ -82,9 +115,12 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
 }
 
 PipelineConfig PipelineConfig::load(const std::string& name_or_path) {
-  if (name_or_path == "small" || name_or_path == "tiny") return preset(name_or_path);
+  if (name_or_path == "paper" || name_or_path == "small" || name_or_path == "cpu" || name_or_path == "tiny")
+    return preset(name_or_path);
   std::ifstream in(name_or_path);
-  if (!in) throw Error("pipeline config: cannot open '" + name_or_path + "' (or use a preset: small, tiny)");
+  if (!in)
+    throw Error("pipeline config: cannot open '" + name_or_path +
+                "' (or use a preset: paper, small, cpu, tiny)");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);

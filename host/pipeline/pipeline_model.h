@@ -14,6 +14,7 @@
 #include "engine/nn/module.h"
 #include "host/backbone/mnasnet_fpn.h"
 #include "host/decoder/plane_decoder.h"
+#include "host/fragments/fragment_config.h"
 #include "host/volume_net/sparse_unet.h"
 
 namespace uniplane::pipeline {
@@ -26,15 +27,23 @@ struct PipelineConfig {
   nn::CoarseToFineOptions coarse_to_fine;
   // The plane decoder; its embedding_channels must be the U-Net's embedding head width.
   decoder::PlaneDecoderConfig decoder = decoder::PlaneDecoderConfig::small();
+  // Keyframes and fragment volumes the network was trained on (volume size, voxel edge, views per fragment):
+  // inference cuts videos the same way unless told otherwise.
+  host::FragmentConfig fragments;
 
   // The U-Net's level inputs follow from the backbone (2·C + 2 at level 0, c4(l−1) + 2·C + 2 after);
   // throws Error when volume.input_channels disagree, or the levels and strides do not match.
   void validate(const std::string& source) const;
-  // {"backbone": {...}, "volume": {...}, "decoder": {...}}; the coarse-to-fine options are the defaults.
+  // {"backbone": {...}, "volume": {...}, "decoder": {...}, "fragments": {...}}; the coarse-to-fine options
+  // are the defaults; a missing "fragments" is FragmentConfig's defaults.
   nlohmann::json to_json() const;
   static PipelineConfig from_json(const nlohmann::json& j, const std::string& source);
-  // "small": the small backbone (320x240) with the paper U-Net and the small decoder; "tiny": a 64x48
-  // backbone with the tiny U-Net (its input channels derived) and a tiny decoder, for tests.
+  // "paper": PlanarRecon's full MNASNet at 640x480 and U-Net with the paper decoder (hidden 256, 9 layers,
+  // 100 queries), 96³ fragments at 4 cm; "small": the small backbone (320x240) with the paper U-Net and the
+  // small decoder, PlanarRecon's 96³ fragments at 4 cm; "cpu": what trains on a few CPU cores in hours: a
+  // half-width MNASNet at 128x96, a half-width U-Net, a small decoder, 48³ fragments at 8 cm; "tiny": a 64x48
+  // backbone with the tiny U-Net (its input channels derived) and a tiny decoder, for tests (PlanarRecon's
+  // fragments: the volume does not change the network, and tests of whole videos keep their fragment counts).
   static PipelineConfig preset(const std::string& name);
   // A preset name or the path of a JSON file holding the config.
   static PipelineConfig load(const std::string& name_or_path);

@@ -97,6 +97,7 @@ FragmentDetection PlaneDetector::add_fragment(int fragment_index, FragmentInputs
   ro.mode = PipelineMode::eval;
   ro.seed = fragment_seed(options_.seed, fragment_index);
   ro.timings = &d.timings;
+  ro.on_stage_end = options_.on_stage_end;
   const FragmentOutputs out = run_fragment(ctx_, model_, in, ro);
   d.voxels = out.coords.defined() ? out.coords.dim(0) : 0;
   d.keys = int64_t(out.key_rows.size());
@@ -110,6 +111,7 @@ FragmentDetection PlaneDetector::add_fragment(int fragment_index, FragmentInputs
     d.geometric += m == host::PlaneMatch::geometric;
     d.created += m == host::PlaneMatch::created;
   }
+  if (options_.on_stage_end) options_.on_stage_end("planes");
   d.ms = std::chrono::duration<double>(Clock::now() - t0).count() * 1e3;
   return d;
 }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "host/io/scene.h"
@@ -25,6 +26,8 @@ struct DetectorOptions {
   host::PlaneMapOptions map;
   bool tracking = true;  // feed the map's recent planes back as track queries (false: every fragment alone)
   uint64_t seed = 0;     // the decoder's key subset under its cap (varied per fragment from this)
+  // RunOptions::on_stage_end, then "planes" once the fragment's planes are in the map.
+  std::function<void(const char* stage)> on_stage_end;
 };
 
 // What one fragment gave, for progress lines and run reports.

@@ -14,6 +14,7 @@
 #include "engine/vk/error.h"
 #include "host/export/ply_writer.h"
 #include "host/synth/frame_look.h"
+#include "host/synth/observed_mesh.h"
 #include "host/synth/synth_ground_truth.h"
 #include "host/synth/synth_rng.h"
 #include "host/util/atomic_file.h"
@@ -92,6 +93,9 @@ SynthWriteResult write_into(vk::Context& ctx, const std::string& dir, const fs::
   write_file_atomically((partial / "intrinsic" / "intrinsic_depth.txt").string(), matrix_text(K4));
 
   SynthRenderer renderer(ctx, scene, o.render);
+  // The eval GT mesh holds only what the video's depth observes, as a scanned mesh would.
+  const PlaneSet all_planes = synth_plane_set(scene, {}, o.mesh_max_edge_m);
+  ObservedVertices observed(all_planes);
   std::vector<int64_t> seen(scene.planes.size(), 0);
   std::vector<std::vector<int>> seen_in(scene.planes.size());  // frames showing each plane
   double render_ms = 0;
@@ -117,6 +121,7 @@ SynthWriteResult write_into(vk::Context& ctx, const std::string& dir, const fs::
       }
     for (size_t k = 0; k < seen.size(); ++k)
       if (in_frame[k]) seen_in[k].push_back(i);
+    observed.observe(poses[size_t(i)], K, o.width, o.height, f.depth);
     write_png_or_jpg((partial / "depth" / (stem + ".png")).string(), depth);
     write_png_or_jpg((partial / "plane_id" / (stem + ".png")).string(), ids);
     write_file_atomically((partial / "pose" / (stem + ".txt")).string(), matrix_text(poses[size_t(i)]));
@@ -130,7 +135,15 @@ SynthWriteResult write_into(vk::Context& ctx, const std::string& dir, const fs::
   for (auto& p : set.planes) p.frames = seen_in[size_t(p.id)];
   write_file_atomically((partial / "planes.json").string(),
                         synth_planes_json(scene, set, unseen).dump(1) + "\n");
-  write_planarrecon_ply((partial / "planes_mesh.ply").string(), set);
+  PlaneSet observed_set;
+  for (Plane& p : observed.observed_part().planes)
+    if (seen[size_t(p.id)] > 0) {
+      p.frames = seen_in[size_t(p.id)];
+      observed_set.planes.push_back(std::move(p));
+    }
+  if (observed_set.planes.empty())
+    throw Error("synth: scene " + std::to_string(seed) + ": the depth observed no plane's mesh");
+  write_planarrecon_ply((partial / "planes_mesh.ply").string(), observed_set);
 
   if (fs::exists(dir, ec)) fs::remove_all(dir, ec);
   fs::rename(partial, dir, ec);
@@ -142,6 +155,7 @@ SynthWriteResult write_into(vk::Context& ctx, const std::string& dir, const fs::
   out.planes_generated = int(scene.planes.size());
   out.planes_listed = int(listed.size());
   out.render_ms_per_frame = render_ms / o.frames;
+  out.observed_fraction = observed.observed_fraction();
   out.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

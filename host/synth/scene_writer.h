@@ -1,8 +1,9 @@
 // `uniplane synth` for one scene: generates it from a seed, walks the camera, renders every frame on the
 // GPU and writes the ScanNet (Python exporter) layout: color/<i>.jpg, depth/<i>.png (uint16 mm),
-// pose/<i>.txt, intrinsic/intrinsic_{color,depth}.txt, plus plane_id/<i>.png, planes.json and
-// planes_mesh.ply. The scene is written into "<dir>.partial" and renamed to <dir> when complete, every
-// file through a temp file, so an interrupted run leaves no half-written scene under the real name.
+// pose/<i>.txt, intrinsic/intrinsic_{color,depth}.txt, plus plane_id/<i>.png, planes.json (the seen
+// planes whole, as generated) and planes_mesh.ply (the evaluation GT: only the triangles the frames' depth
+// observes, observed_mesh.h). The scene is written into "<dir>.partial" and renamed to <dir> when complete,
+// every file through a temp file, so an interrupted run leaves no half-written scene under the real name.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +34,7 @@ struct SynthWriteResult {
   int planes_generated = 0;
   int planes_listed = 0;           // in planes.json: the planes seen in at least one frame
   double render_ms_per_frame = 0;  // GPU render + download, mean over the frames
+  double observed_fraction = 0;    // of the generated planes' mesh vertices, the share some frame saw
   double total_s = 0;
 };
 

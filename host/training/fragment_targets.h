@@ -54,7 +54,8 @@ struct LevelVoxels {
 
 struct FragmentTargets {
   int num_planes = 0;                         // Ngt
-  std::vector<int> scene_plane;               // Ngt: SynthPlane::id of each compact GT id
+  std::vector<int> scene_plane;               // Ngt: source plane id (SynthPlane::id; mesh_targets.h:
+                                              // the GT mesh's plane id) of each compact GT id
   std::vector<Eigen::Vector3d> plane_centre;  // Ngt: centroid of its GT voxels (metres)
   std::vector<int32_t> plane;                 // N finest voxels: compact GT id or −1
   std::vector<float> normal;                  // N·3 unit normal of the voxel's plane (0 where −1)

@@ -18,6 +18,9 @@ struct LossCurve {
 };
 
 void write_loss_curve_csv(const std::string& path, const LossCurve& curve);
+// Reads what write_loss_curve_csv wrote (Error naming the file on a bad header or row).
+LossCurve read_loss_curve_csv(const std::string& path);
+// Losses on a log scale; the learning-rate axis is left out when every lr is 0 (e.g. validation metrics).
 void write_loss_curve_png(const std::string& path, const LossCurve& curve, const std::string& title);
 
 }  // namespace uniplane::host

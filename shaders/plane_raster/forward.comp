@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // Forward: one invocation per pixel of every view. The pixel's ray meets every plane it is not parallel
 // to beyond near_t; the hits are sorted by depth and composited front to back,
-//   colour = Σ_i T_i α_i c_i + T_N · background,  T_i = Π_{j<i} (1 - α_j),  α_i = σ((f_b(θ_i) - r_i) / τ);
+//   colour = Σ_i T_i α_i c_i(θ_i, r_i) + T_N · background,  T_i = Π_{j<i} (1 - α_j),  α_i = σ((f_b(θ_i) - r_i) / τ);
 // depth and front_id are the camera depth and index of the first hit with α > 0.5 (0 and -1 when none).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
@@ -30,7 +30,7 @@ void main() {
     uint k0;
     polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
     const float alpha = coverage(sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau));
-    c += trans * alpha * plane_colour(i);
+    c += trans * alpha * plane_colour(i, theta, r);
     trans *= 1.0 - alpha;
     if (front < 0 && alpha > 0.5) {
       front = int(i);

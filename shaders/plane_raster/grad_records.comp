@@ -1,20 +1,22 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Backward, pass 1: one invocation per pixel of the chunk [pixel_begin, pixel_begin + pixel_count) writes
-// one record per hit with α > 0 at records (pixel, slot, 16 floats), slots from 0 in back-to-front order:
-//   dn (3), dd, dc (3), du (3), dcolour (3), d radius bin k0, d radius bin k0 + 1, k0 (uint bits),
+// one record per hit with α > 0 at records (pixel, slot, 20 floats), slots from 0 in back-to-front order:
+//   dn (3), dd, dc (3), du (3), dL/d(the hit's colour) (3), d radius bin k0, d radius bin k0 + 1,
+//   k0 (uint bits), the texel corner t0 | j0 << 16 (uint bits), wt, wr, 0,
 // and slot_of (pixel, plane) = that plane's slot, or 0xffffffff where it has no record.
 // Hits are re-gathered and composited as in the forward; the walk back to front uses R_i, the colour
 // behind hit i seen through the hits behind it,
 //   R_{N-1} = bg,  R_{i-1} = α_i c_i + (1 - α_i) R_i,
-// so dL/dα_i = T_i g·(c_i - R_i) and dL/dc_i = T_i α_i g without dividing by 1 - α_i. The depth order is
-// piecewise constant and carries no gradient.
+// so dL/dα_i = T_i g·(c_i - R_i) and dL/dc_i = T_i α_i g without dividing by 1 - α_i (pass 2 spreads
+// dL/dc_i over the four bilinear texels). The texture's colour also moves with θ and r: its derivatives join
+// the boundary's in dL/dθ and dL/dr. The depth order is piecewise constant and carries no gradient.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MAX_PLANES = 1;
 #include "raster_common.glsl"
 layout(std430, binding = 5) readonly buffer GradColour { float grad_colour[]; };  // (V, H, W, 3)
-layout(std430, binding = 6) writeonly buffer Records { float records[]; };      // (chunk, P, 16)
+layout(std430, binding = 6) writeonly buffer Records { float records[]; };      // (chunk, P, 20)
 layout(std430, binding = 7) writeonly buffer SlotOf { uint slot_of[]; };        // (chunk, P)
 
 float hit_alpha[MAX_PLANES];
@@ -47,25 +49,30 @@ void main() {
     const uint k = kk - 1u, i = hit_id[k];
     const float alpha = hit_alpha[k], tr = hit_trans[k], t = hit_t[k];
     if (alpha <= 0.0) continue;  // below the coverage floor: no colour, no gradient, nothing behind changes
-    const vec3 col = plane_colour(i), n = plane_normal(i), u = plane_axis(i), v = cross(n, u);
+    const vec3 n = plane_normal(i), u = plane_axis(i), v = cross(n, u);
     const vec3 x = o + t * dir;
     vec3 q;
     float a, b, r, theta, w, slope;
     uint k0;
     polar(i, x, q, a, b, r, theta);
     const float sig = sigmoid((boundary_radius(i, theta, k0, w, slope) - r) / p.tau);
+    const TexelSpot spot = texel_spot(i, theta, r);
+    vec3 dc_dtheta, dc_dr;
+    const vec3 col = texture_colour(i, spot, dc_dtheta, dc_dr);
     const vec3 dcol = tr * alpha * g;
     const float dalpha = tr * dot(g, col - behind);
     behind = alpha * col + (1.0 - alpha) * behind;
     const float dz = dalpha * sig * (1.0 - sig) / ((1.0 - kAlphaFloor) * p.tau);  // dL/d(f_b - r)
+    // dL/dr and dL/dθ: through the coverage (z = (f_b(θ) - r) / τ) and the texture.
+    const float lr = -dz + dot(dcol, dc_dr), ltheta = dz * slope + dot(dcol, dc_dtheta);
     // r and θ to the in-plane coordinates (a, b).
     float ga = 0.0, gb = 0.0;
     if (r > 0.0) {
-      ga = -dz * a / r;
-      gb = -dz * b / r;
+      ga = lr * a / r;
+      gb = lr * b / r;
     }
     if (r > kCentreRadius) {
-      const float dtheta = dz * slope / (r * r);
+      const float dtheta = ltheta / (r * r);
       ga -= dtheta * b;
       gb += dtheta * a;
     }
@@ -76,7 +83,7 @@ void main() {
     const float dt = dot(dq, dir);
     const vec3 dn = gb * cross(u, q) - dt * x / den;
     const float dd = -dt / den;
-    const uint rec = (l * p.planes + written) * 16u;
+    const uint rec = (l * p.planes + written) * 20u;
     records[rec] = dn.x;
     records[rec + 1u] = dn.y;
     records[rec + 2u] = dn.z;
@@ -93,6 +100,10 @@ void main() {
     records[rec + 13u] = dz * (1.0 - w);
     records[rec + 14u] = dz * w;
     records[rec + 15u] = uintBitsToFloat(k0);
+    records[rec + 16u] = uintBitsToFloat(spot.t0 | (spot.j0 << 16u));
+    records[rec + 17u] = spot.wt;
+    records[rec + 18u] = spot.wr;
+    records[rec + 19u] = 0.0;
     slot_of[l * p.planes + i] = written;
     ++written;
   }

@@ -3,7 +3,7 @@
 // One invocation per plane packs what every pixel's hit test reads into 3 texels (rgba32f), read
 // through a texel buffer by the raster shaders (an SSBO load of a plane, whose index llvmpipe cannot prove
 // uniform, becomes a loop over the lanes; a texel fetch does not):
-//   packed[3i] = (n, d), packed[3i + 1] = (c, reach), packed[3i + 2] = (u, 0),
+//   packed[3i] = (n, d), packed[3i + 1] = (c, reach), packed[3i + 2] = (u, texture extent; 0 when none),
 // reach = max_k radii[i, k], the farthest the interpolated boundary gets from the centre (linear
 // interpolation never exceeds its samples).
 #include "index.glsl"
@@ -14,8 +14,9 @@ layout(std430, binding = 2) readonly buffer Centres { float centres[]; };  // (P
 layout(std430, binding = 3) readonly buffer Axes { float axes[]; };        // (P, 3)
 layout(std430, binding = 4) readonly buffer Radii { float radii[]; };      // (P, K)
 layout(std430, binding = 5) writeonly buffer Packed { vec4 packed[]; };    // (P, 3)
+layout(std430, binding = 6) readonly buffer Extent { float extent[]; };    // (P), read when has_extent
 layout(push_constant) uniform Push {
-  uint planes, bins;
+  uint planes, bins, has_extent;
 } p;
 
 void main() {
@@ -25,5 +26,5 @@ void main() {
   for (uint k = 1u; k < p.bins; ++k) m = max(m, radii[i * p.bins + k]);
   packed[3u * i] = vec4(normals[3u * i], normals[3u * i + 1u], normals[3u * i + 2u], offsets[i]);
   packed[3u * i + 1u] = vec4(centres[3u * i], centres[3u * i + 1u], centres[3u * i + 2u], m);
-  packed[3u * i + 2u] = vec4(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u], 0.0);
+  packed[3u * i + 2u] = vec4(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u], p.has_extent != 0u ? extent[i] : 0.0);
 }

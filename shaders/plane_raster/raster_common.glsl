@@ -1,16 +1,18 @@
 // Shared by the plane_raster shaders: the inputs, the push constants, the pixel ray, the ray-plane hit,
-// the in-plane polar coordinates and the radial boundary. Conventions: engine/ops/plane_raster.h.
+// the in-plane polar coordinates, the radial boundary and the polar colour texture. Conventions:
+// engine/ops/plane_raster.h.
 layout(std430, binding = 0) readonly buffer Intrinsics { float intrinsics[]; };  // (V, 4): fx, fy, cx, cy
 layout(std430, binding = 1) readonly buffer Poses { float poses[]; };            // (V, 4, 4) camera-to-world
-layout(binding = 2) uniform samplerBuffer packed;  // (P, 3) rgba32f: (n, d), (c, reach), (u, 0) (plane_pack)
+layout(binding = 2) uniform samplerBuffer packed;  // (P, 3) rgba32f: (n, d), (c, reach), (u, extent) (plane_pack)
 layout(std430, binding = 3) readonly buffer Radii { float radii[]; };    // (P, K)
-layout(std430, binding = 4) readonly buffer Colours { float colours[]; };  // (P, 3)
+layout(std430, binding = 4) readonly buffer Colours { float colours[]; };  // (P, T, R, 3)
 layout(push_constant) uniform Push {
   uint views, height, width, planes, bins;
   uint pixel_begin, pixel_count;  // the pixels of this dispatch (backward chunks; forward: all)
   uint block_begin;               // the chunk's first block of BLOCK pixels (backward)
   float tau, near_t, parallel_eps;
   float bg_r, bg_g, bg_b;
+  uint tex_t, tex_r;  // the colour texture's angular and radial texel counts (1, 1: one colour per plane)
 } p;
 
 const float kTwoPi = 6.283185307179586;
@@ -26,7 +28,11 @@ float plane_offset(uint i) { return texelFetch(packed, int(3u * i)).w; }
 vec3 plane_centre(uint i) { return texelFetch(packed, int(3u * i + 1u)).xyz; }
 float plane_reach(uint i) { return texelFetch(packed, int(3u * i + 1u)).w; }
 vec3 plane_axis(uint i) { return texelFetch(packed, int(3u * i + 2u)).xyz; }
-vec3 plane_colour(uint i) { return vec3(colours[3u * i], colours[3u * i + 1u], colours[3u * i + 2u]); }
+float texture_extent(uint i) { return texelFetch(packed, int(3u * i + 2u)).w; }
+vec3 texel(uint i, uint t, uint j) {
+  const uint e = 3u * ((i * p.tex_t + t) * p.tex_r + j);
+  return vec3(colours[e], colours[e + 1u], colours[e + 2u]);
+}
 vec3 background() { return vec3(p.bg_r, p.bg_g, p.bg_b); }
 
 // The ray of pixel `pix` (view-major, then row, then column): origin = camera centre, direction =
@@ -81,6 +87,54 @@ void polar(uint i, vec3 x, out vec3 q, out float a, out float b, out float r, ou
   theta = atan(b, a);
   if (theta < 0.0) theta += kTwoPi;
   if (theta >= kTwoPi) theta -= kTwoPi;
+}
+
+// Where plane i's colour at (theta, r) lies in its polar texture: texel (t, j) sits at θ_t = 2πt / T
+// (periodic) and r_j = j · extent / (R - 1); r beyond extent (or R = 1, or extent <= 0) clamps to the last
+// ring. t0, j0: the lower corner; wt, wr: the weights of t0 + 1 and j0 + 1.
+struct TexelSpot {
+  uint t0, t1, j0, j1;
+  float wt, wr;
+  float dst_dtheta, dsr_dr;  // d(texel coordinate) / d(theta, r); 0 where clamped
+};
+
+TexelSpot texel_spot(uint i, float theta, float r) {
+  TexelSpot s;
+  const float st = theta * float(p.tex_t) / kTwoPi, ft = floor(st);
+  s.wt = st - ft;
+  int t = int(ft) % int(p.tex_t);
+  if (t < 0) t += int(p.tex_t);
+  s.t0 = uint(t);
+  s.t1 = (s.t0 + 1u) % p.tex_t;
+  s.dst_dtheta = float(p.tex_t) / kTwoPi;
+  const float extent = texture_extent(i), last = float(p.tex_r - 1u);
+  const float sr = (p.tex_r > 1u && extent > 0.0) ? r * last / extent : last;
+  if (sr >= last) {
+    s.j0 = p.tex_r - 1u;
+    s.wr = 0.0;
+    s.dsr_dr = 0.0;
+  } else {
+    const float fr = floor(sr);
+    s.j0 = uint(fr);
+    s.wr = sr - fr;
+    s.dsr_dr = last / extent;
+  }
+  s.j1 = min(s.j0 + 1u, p.tex_r - 1u);
+  return s;
+}
+
+// The bilinear colour at the spot, with its derivatives to theta and r.
+vec3 texture_colour(uint i, TexelSpot s, out vec3 dc_dtheta, out vec3 dc_dr) {
+  const vec3 c00 = texel(i, s.t0, s.j0), c10 = texel(i, s.t1, s.j0);
+  const vec3 c01 = texel(i, s.t0, s.j1), c11 = texel(i, s.t1, s.j1);
+  dc_dtheta = s.dst_dtheta * ((1.0 - s.wr) * (c10 - c00) + s.wr * (c11 - c01));
+  dc_dr = s.dsr_dr * ((1.0 - s.wt) * (c01 - c00) + s.wt * (c11 - c10));
+  return (1.0 - s.wr) * ((1.0 - s.wt) * c00 + s.wt * c10) + s.wr * ((1.0 - s.wt) * c01 + s.wt * c11);
+}
+
+vec3 plane_colour(uint i, float theta, float r) {
+  vec3 dth, dr;
+  return texture_colour(i, texel_spot(i, theta, r), dth, dr);
 }
 
 float sigmoid(float z) { return 1.0 / (1.0 + exp(-z)); }

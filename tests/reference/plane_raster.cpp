@@ -15,6 +15,26 @@ Vector3d vec3(const std::vector<double>& v, int64_t i) {
   return {v[size_t(3 * i)], v[size_t(3 * i + 1)], v[size_t(3 * i + 2)]};
 }
 
+// Bilinear in the polar texture of plane i (engine/ops/plane_raster.h).
+Vector3d texture_colour(const RasterScene& s, int64_t i, double theta, double r) {
+  const double two_pi = 2 * std::numbers::pi;
+  const double st = theta * double(s.tex_t) / two_pi, ft = std::floor(st), wt = st - ft;
+  const int64_t t0 = ((int64_t(ft) % s.tex_t) + s.tex_t) % s.tex_t, t1 = (t0 + 1) % s.tex_t;
+  const double last = double(s.tex_r - 1);
+  const double extent = s.tex_r > 1 ? s.texture_radius[size_t(i)] : 0.0;
+  const double sr = (s.tex_r > 1 && extent > 0) ? r * last / extent : last;
+  int64_t j0 = s.tex_r - 1;
+  double wr = 0;
+  if (sr < last) {
+    j0 = int64_t(std::floor(sr));
+    wr = sr - double(j0);
+  }
+  const int64_t j1 = std::min(j0 + 1, s.tex_r - 1);
+  const auto texel = [&](int64_t t, int64_t j) { return vec3(s.colours, (i * s.tex_t + t) * s.tex_r + j); };
+  return (1 - wr) * ((1 - wt) * texel(t0, j0) + wt * texel(t1, j0)) +
+         wr * ((1 - wt) * texel(t0, j1) + wt * texel(t1, j1));
+}
+
 struct Hit {
   double t;
   int64_t plane;
@@ -67,7 +87,7 @@ RasterImage plane_raster(const RasterScene& s, double alpha_margin, double depth
       const double rb = (1 - w) * s.radii[size_t(i * s.bins + k0)] + w * s.radii[size_t(i * s.bins + k1)];
       const double sig = 1 / (1 + std::exp(-(rb - r) / s.tau));
       const double alpha = std::max(sig - kRasterAlphaFloor, 0.0) / (1 - kRasterAlphaFloor);
-      c += trans * alpha * vec3(s.colours, i);
+      c += trans * alpha * texture_colour(s, i, theta, r);
       trans *= 1 - alpha;
       if (h + 1 < hits.size() && hits[h + 1].t - hits[h].t <= depth_margin * hits[h].t) ambiguous = true;
       if (alpha > 0.5) ++out.covering[size_t(pix)];

@@ -1,7 +1,8 @@
 // Double-precision reference of ops::plane_raster (engine/ops/plane_raster.h): the same pixel rays, hit
 // rule (parallel cosine and near), depth order with ties by plane index, polar frame, interpolated radial
-// boundary, coverage floor and front-to-back compositing (without the op's culling, which only skips
-// hits whose α is exactly 0).
+// boundary, polar colour texture (bilinear in (θ, r), periodic in θ, clamped beyond the texture radius),
+// coverage floor and front-to-back compositing (without the op's culling, which only skips hits whose α is
+// exactly 0).
 #pragma once
 
 #include <array>
@@ -17,7 +18,9 @@ struct RasterScene {
   int64_t views = 1, height = 1, width = 1, planes = 1, bins = 1;
   std::vector<double> intrinsics;  // (V, 4)
   std::vector<double> poses;       // (V, 4, 4) camera-to-world, row-major
+  int64_t tex_t = 1, tex_r = 1;    // colours (P, T, R, 3)
   std::vector<double> normals, offsets, centres, axes, radii, colours;
+  std::vector<double> texture_radius;  // (P), read when tex_r > 1
   double tau = 0.02, near = 1e-3, parallel_eps = 1e-4;
   std::array<double, 3> background{0, 0, 0};
 };

@@ -2,6 +2,8 @@
 // binaries) and captures what it prints, so command tests go through the real parsing and exit codes.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <string>
 
@@ -14,7 +16,15 @@ struct CliResult {
   std::string output;  // stdout and stderr together
 };
 
-// `args` is appended to the executable's path as is (quote paths yourself).
+// `args` is appended to the executable's path as is (quote paths with shell_quoted).
 CliResult run_cli(const std::string& cli, const std::string& args);
+
+// s in single quotes for the shell (test paths hold no single quote).
+inline std::string shell_quoted(const std::string& s) {
+  return "'" + s + "'";
+}
+
+// The JSON a command wrote (run.json, planes.json, ...); throws nlohmann's parse error when it is not JSON.
+nlohmann::json read_json(const std::string& path);
 
 }  // namespace uniplane::test
