@@ -1,7 +1,7 @@
 # `cmake --install build --prefix P` installs the library API as a CMake package (find_package(UniPlane)
 # with CMAKE_PREFIX_PATH=P; the imported target UniPlane::uniplane), the `uniplane` CLI and the bundled
 # model:
-#   P/include/uniplane/reconstructor.h, P/include/engine/vk/error.h   the public header and its Error type
+#   P/include/uniplane/reconstructor.h, P/include/engine/util/error.h the public header and its Error type
 #   P/lib/libuniplane_{api,host,engine}.a                           static libraries (shaders embedded)
 #   P/lib/cmake/UniPlane/                                           config, version and target files
 #   P/share/uniplane/models/uniplane-cpu.safetensors                the bundled model
@@ -18,7 +18,7 @@ install(TARGETS uniplane_api uniplane_host uniplane_engine uniplane_warnings EXP
 install(TARGETS uniplane RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(FILES "${PROJECT_SOURCE_DIR}/include/uniplane/reconstructor.h"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/uniplane")
-install(FILES "${PROJECT_SOURCE_DIR}/engine/vk/error.h" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/engine/vk")
+install(FILES "${PROJECT_SOURCE_DIR}/engine/util/error.h" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/engine/util")
 install(FILES "${PROJECT_SOURCE_DIR}/models/uniplane-cpu.safetensors" DESTINATION "${UNIPLANE_MODELS_INSTALL_DIR}")
 install(EXPORT UniPlaneTargets NAMESPACE UniPlane:: DESTINATION "${UNIPLANE_CMAKE_INSTALL_DIR}")
 

@@ -10,8 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "engine/util/error.h"
 #include "engine/vk/buffer.h"
-#include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
 #include "engine/vk/transfer.h"
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/batch/batch_manifest.h"
 #include "host/batch/batch_run.h"
 #include "tests/support/temp_dir.h"

@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/depth_fusion.h"
 #include "tests/support/temp_dir.h"
 

@@ -15,7 +15,7 @@
 #include <cmath>
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/pipeline/synth_fragment.h"
 #include "host/synth/scene_generator.h"
 #include "host/training/fragment_targets.h"

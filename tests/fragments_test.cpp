@@ -10,7 +10,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/fragments/fragment_config.h"
 #include "host/fragments/fragments.h"
 #include "host/fragments/keyframes.h"

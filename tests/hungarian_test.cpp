@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "engine/nn/rng.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/training/hungarian.h"
 #include "host/training/match_cost.h"
 #include "host/training/matcher.h"

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/loss_curve.h"
 
 namespace uniplane {

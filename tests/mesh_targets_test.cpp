@@ -26,7 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <tuple>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"
 #include "host/synth/scene_writer.h"

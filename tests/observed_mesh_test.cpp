@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/synth/observed_mesh.h"
 #include "host/synth/synth_ground_truth.h"
 

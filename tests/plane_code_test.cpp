@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/decoder/plane_code.h"
 
 namespace uniplane::decoder {

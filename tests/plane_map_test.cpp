@@ -12,7 +12,7 @@
 #include <set>
 
 #include "engine/nn/rng.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/glb_writer.h"
 #include "host/export/gltf.h"
 #include "host/export/planes_json.h"

@@ -29,7 +29,7 @@
 #include "engine/nn/rng.h"
 #include "engine/ops/plane_raster.h"
 #include "engine/tensor.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/recorder.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/losses.h"

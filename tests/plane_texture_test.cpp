@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/plane_texture.h"
 
 namespace uniplane {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/planes_from_masks.h"
 #include "tests/support/synthetic_mask_planes.h"
 

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <random>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/gltf.h"
 #include "host/export/plane_file.h"
 #include "host/export/planes_json.h"

@@ -14,7 +14,7 @@
 #include <numbers>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 #include "host/io/scene_reader.h"
 #include "host/io/world_up.h"

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/gltf.h"
 #include "host/export/planes_json.h"
 #include "host/pipeline/neuralrecon_ransac.h"

@@ -11,7 +11,7 @@
 
 #include "engine/ops/basic.h"
 #include "engine/tensor.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/pipeline_cache.h"
 #include "engine/vk/shader_override.h"
 #include "engine/vk/shader_registry.h"

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/training/fragment_targets.h"
 #include "host/training/synth_samples.h"
 #include "host/training/train_config.h"

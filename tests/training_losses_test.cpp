@@ -15,7 +15,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/training/losses.h"
 #include "tests/support/test_device.h"
 

@@ -4,7 +4,7 @@
 
 #include "engine/ops/basic.h"
 #include "engine/tensor.h"
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {

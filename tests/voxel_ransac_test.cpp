@@ -6,7 +6,7 @@
 
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/sequential_ransac.h"
 #include "host/gt/voxel_cloud.h"
 

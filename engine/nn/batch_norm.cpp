@@ -1,6 +1,6 @@
 #include "engine/nn/batch_norm.h"
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

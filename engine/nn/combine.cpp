@@ -2,7 +2,7 @@
 
 #include "engine/ops/elementwise.h"
 #include "engine/ops/upsample.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -1,7 +1,7 @@
 #include "engine/nn/functional_raster.h"
 
 #include "engine/nn/tape_grads.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -8,7 +8,7 @@
 #include "engine/ops/gemm.h"
 #include "engine/ops/row_gather.h"
 #include "engine/ops/sparse_voxels.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

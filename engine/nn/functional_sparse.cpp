@@ -7,7 +7,7 @@
 #include "engine/ops/elementwise.h"
 #include "engine/ops/group_norm.h"
 #include "engine/ops/sparse_conv.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

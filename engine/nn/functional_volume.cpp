@@ -3,7 +3,7 @@
 #include "engine/nn/tape_grads.h"
 #include "engine/ops/level_input.h"
 #include "engine/ops/volume.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

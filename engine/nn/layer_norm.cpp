@@ -5,7 +5,7 @@
 #include "engine/nn/tape_grads.h"
 #include "engine/ops/aliasing.h"
 #include "engine/ops/layer_norm.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "engine/nn/functional.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -1,6 +1,6 @@
 #include "engine/nn/module.h"
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -13,7 +13,7 @@
 #include <system_error>
 
 #include "engine/util/atomic_file.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

@@ -1,7 +1,7 @@
 #include "engine/nn/tape.h"
 
 #include "engine/ops/basic.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::nn {
 

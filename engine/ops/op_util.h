@@ -6,7 +6,7 @@
 #include <string>
 
 #include "engine/tensor.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::ops {
 

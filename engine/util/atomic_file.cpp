@@ -5,7 +5,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

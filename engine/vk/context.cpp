@@ -6,10 +6,10 @@
 #include <iostream>
 
 #include "engine/vk/device_setup.h"
-#include "engine/vk/error.h"
 #include "engine/vk/pipeline_cache.h"
 #include "engine/vk/profiler.h"
 #include "engine/vk/shader_override.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

@@ -3,7 +3,7 @@
 #include <cstring>
 #include <iostream>
 
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

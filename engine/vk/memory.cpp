@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

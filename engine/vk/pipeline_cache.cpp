@@ -10,9 +10,9 @@
 #include <optional>
 
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/shader_override.h"
 #include "engine/vk/shader_registry.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

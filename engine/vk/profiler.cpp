@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/util/error.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 
 namespace uniplane::vk {
 

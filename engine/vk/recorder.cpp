@@ -5,8 +5,8 @@
 
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/pipeline_cache.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::vk {
 

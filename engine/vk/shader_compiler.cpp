@@ -10,7 +10,7 @@
 #include <mutex>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::vk {
 

@@ -6,7 +6,7 @@
 #include <map>
 #include <regex>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/shader_compiler.h"
 #include "engine/vk/shader_registry.h"
 

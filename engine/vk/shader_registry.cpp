@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::vk {
 

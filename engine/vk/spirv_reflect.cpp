@@ -6,7 +6,7 @@
 #include <set>
 #include <unordered_map>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::vk {
 

@@ -2,9 +2,9 @@
 
 #include <cstring>
 
+#include "engine/util/error.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 
 namespace uniplane::vk {
 

@@ -4,7 +4,7 @@
 
 #include "engine/tensor.h"
 #include "engine/vk/buffer.h"
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::api {
 

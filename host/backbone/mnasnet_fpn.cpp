@@ -3,7 +3,7 @@
 #include "engine/nn/combine.h"
 #include "engine/nn/conv2d.h"
 #include "engine/nn/functional.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 #include <string>
 #include <tuple>

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::backbone {
 

@@ -5,7 +5,7 @@
 
 #include "engine/nn/safetensors.h"
 #include "engine/nn/safetensors_values.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::backbone {
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/manifest_lines.h"
 
 namespace uniplane::host {

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/batch/batch_manifest.h"
 #include "host/batch/batch_run.h"
 #include "host/cli/commands.h"

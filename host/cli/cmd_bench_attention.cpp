@@ -2,7 +2,7 @@
 #include <iostream>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "tools/bench/attention_bench.h"
 

@@ -14,7 +14,7 @@
 #include <random>
 
 #include "engine/ops/sparse_voxels.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/recorder.h"
 #include "host/cli/commands.h"
 #include "host/pipeline/pipeline.h"

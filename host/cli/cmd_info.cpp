@@ -5,7 +5,7 @@
 #include <memory>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "host/fragments/fragment_config.h"
 #include "host/fragments/fragments.h"

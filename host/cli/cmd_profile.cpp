@@ -9,7 +9,7 @@
 #include <map>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/pipeline_cache.h"
 #include "engine/vk/profiler.h"
 #include "host/cli/commands.h"

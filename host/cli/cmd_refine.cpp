@@ -11,7 +11,7 @@
 #include <iostream>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "host/eval/scene_eval.h"
 #include "host/export/glb_writer.h"

@@ -7,7 +7,7 @@
 #include <iostream>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "host/synth/contact_sheet.h"
 #include "host/synth/scene_writer.h"

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "host/training/trainer.h"
 

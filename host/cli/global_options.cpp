@@ -2,7 +2,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/profiler.h"
 #include "host/cli/commands.h"
 

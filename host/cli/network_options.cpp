@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/cli/scene_mesh_options.h"
 #include "host/fragments/fragment_config.h"
 #include "host/pipeline/default_weights.h"

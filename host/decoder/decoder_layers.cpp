@@ -2,7 +2,7 @@
 
 #include "engine/nn/combine.h"
 #include "engine/nn/functional_attention.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::decoder {
 

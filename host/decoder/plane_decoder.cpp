@@ -9,7 +9,7 @@
 #include "engine/ops/basic.h"
 #include "engine/ops/positional_encoding.h"
 #include "engine/ops/sparse_voxels.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::decoder {
 

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "engine/ops/attention.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/decoder/plane_code.h"
 #include "host/volume_net/sparse_unet_config.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/eval/nearest_neighbors.h"
 #include "host/eval/point_sampling.h"
 

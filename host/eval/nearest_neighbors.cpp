@@ -8,7 +8,7 @@
 #include <mutex>
 #include <thread>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/eval/nearest_neighbors.h"
 
 namespace uniplane::host {

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <limits>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/gltf.h"
 #include "host/planes/polygon_triangulation.h"
 #include "host/util/atomic_file.h"

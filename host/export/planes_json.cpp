@@ -3,7 +3,7 @@
 #include <fstream>
 #include <limits>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {

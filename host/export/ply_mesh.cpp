@@ -1,6 +1,6 @@
 #include "host/export/ply_mesh.h"
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

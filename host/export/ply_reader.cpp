@@ -12,7 +12,7 @@
 #include <sstream>
 #include <vector>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

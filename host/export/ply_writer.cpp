@@ -4,7 +4,7 @@
 #include <cstring>
 #include <ostream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/polygon_triangulation.h"
 #include "host/util/atomic_file.h"
 

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <set>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {

@@ -1,6 +1,6 @@
 #include "host/fragments/fragment_occupancy.h"
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

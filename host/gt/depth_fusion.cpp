@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "engine/tensor.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/recorder.h"
 
 namespace uniplane::host {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/marching_cubes_table.h"
 
 namespace uniplane::host {

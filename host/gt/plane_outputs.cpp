@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/glb_writer.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_writer.h"

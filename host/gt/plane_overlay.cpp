@@ -9,7 +9,7 @@
 #include <limits>
 #include <vector>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {

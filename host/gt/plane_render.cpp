@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/ply_writer.h"
 #include "host/util/atomic_file.h"
 

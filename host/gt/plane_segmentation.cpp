@@ -8,7 +8,7 @@
 #include <map>
 #include <numeric>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <deque>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/mesh_graph.h"
 
 namespace uniplane::host {

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/text_numbers.h"
 
 namespace uniplane::host {

@@ -4,7 +4,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 
 namespace uniplane::host {

@@ -3,7 +3,7 @@
 // depth/frame-%06d.depth.pgm, pose/frame-%06d.pose.txt. Both: intrinsic/intrinsic_color.txt (4x4; its
 // upper-left 3x3 is K) and optionally intrinsic/intrinsic_depth.txt. Depth is uint16 millimetres.
 // Frames ScanNet could not track have -inf poses: they are skipped with one warning.
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 #include "host/io/frame_files.h"
 #include "host/io/layout_readers.h"

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/image_files.h"
 
 namespace uniplane::host {

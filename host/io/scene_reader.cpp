@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 #include "host/io/frame_files.h"
 #include "host/io/image_files.h"

@@ -1,7 +1,7 @@
 // 7-Scenes / tsdf-fusion layout: frame-%06d.color.(png|jpg), frame-%06d.depth.png (uint16 mm, 65535 =
 // invalid), frame-%06d.pose.txt (camera-to-world) and camera-intrinsics.txt (3x3) in one folder. Its
 // world is not gravity-aligned; tsdf-fusion-python ships gravity-direction.txt beside the frames.
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 #include "host/io/frame_files.h"
 #include "host/io/layout_readers.h"

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/camera_files.h"
 #include "host/io/layout_readers.h"
 #include "host/io/text_numbers.h"

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/floor_height.h"
 #include "host/io/surface_samples.h"
 #include "host/io/text_numbers.h"

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/fragments/fragment_occupancy.h"
 #include "host/io/image_files.h"
 #include "host/pipeline/image_fragment_inputs.h"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <memory>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/plane_boundary.h"
 #include "host/planes/plane_transform.h"
 #include "host/planes/polygon_triangulation.h"

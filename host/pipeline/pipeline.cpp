@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "engine/nn/functional_sparse.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/recorder.h"
 #include "host/decoder/key_selection.h"
 #include "host/decoder/plane_code.h"

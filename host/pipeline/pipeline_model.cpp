@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::pipeline {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/plane_overlay.h"
 #include "host/gt/plane_render.h"
 #include "host/planes/plane_transform.h"

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/ply_mesh.h"
 #include "host/fragments/fragment_occupancy.h"
 #include "host/gt/plane_outputs.h"

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/fragments/fragment_config.h"
 #include "host/fragments/fragment_volume.h"
 #include "host/synth/camera_path.h"

@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

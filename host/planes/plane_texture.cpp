@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

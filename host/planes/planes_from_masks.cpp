@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 namespace {

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/polygon_triangulation.h"
 
 namespace uniplane::host {

@@ -11,7 +11,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_raster.h"
 #include "engine/nn/tape.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "engine/vk/recorder.h"
 
 namespace uniplane::host {

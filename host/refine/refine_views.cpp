@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/synth/synth_rng.h"
 
 namespace uniplane::host::synth {

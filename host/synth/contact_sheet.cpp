@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/io/frame_files.h"
 #include "host/planes/plane_set.h"
 #include "host/util/atomic_file.h"

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/synth/generator_parts.h"
 #include "host/synth/textures.h"
 

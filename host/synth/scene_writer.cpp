@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/ply_writer.h"
 #include "host/synth/frame_look.h"
 #include "host/synth/observed_mesh.h"

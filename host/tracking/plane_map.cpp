@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/planes/plane_boundary.h"
 #include "host/planes/polygon_triangulation.h"
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "engine/nn/coarse_to_fine.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"
 #include "host/training/target_assembly.h"
 

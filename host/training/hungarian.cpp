@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host::training {
 namespace {

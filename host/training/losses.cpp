@@ -4,7 +4,7 @@
 
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_rows.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"
 
 namespace uniplane::host::training {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "engine/nn/rng.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host::training {
 namespace {

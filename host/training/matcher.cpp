@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/training/hungarian.h"
 
 namespace uniplane::host::training {

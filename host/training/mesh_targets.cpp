@@ -10,7 +10,7 @@
 #include <map>
 
 #include "engine/nn/coarse_to_fine.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_reader.h"
 #include "host/pipeline/pipeline.h"

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host::training {
 

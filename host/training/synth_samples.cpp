@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/fragments/fragment_occupancy.h"
 #include "host/fragments/fragments.h"
 #include "host/pipeline/synth_fragment.h"

@@ -1,7 +1,7 @@
 #include "host/training/target_assembly.h"
 
 #include "engine/nn/coarse_to_fine.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"
 
 namespace uniplane::host::training {

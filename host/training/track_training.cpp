@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "engine/nn/rng.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host::training {
 

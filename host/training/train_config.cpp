@@ -4,7 +4,7 @@
 #include <fstream>
 #include <numbers>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/synth/scene_writer.h"
 
 namespace uniplane::host::training {

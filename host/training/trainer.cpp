@@ -8,7 +8,7 @@
 #include <iostream>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/synth/scene_writer.h"
 #include "host/synth/synth_rng.h"
 #include "host/synth/textures.h"

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/gt/plane_outputs.h"
 #include "host/pipeline/scene_reconstruction.h"
 

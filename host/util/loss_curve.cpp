@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {

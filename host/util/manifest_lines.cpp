@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::host {
 

@@ -4,7 +4,7 @@
 
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_sparse.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::volume_net {
 

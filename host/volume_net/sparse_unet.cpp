@@ -8,8 +8,8 @@
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/ops/sparse_voxels.h"
+#include "engine/util/error.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/recorder.h"
 
 namespace uniplane::volume_net {

@@ -1,5 +1,5 @@
 // UniPlane as a library: posed RGB frames in, one at a time; the planes of the scene out, in the caller's
-// own world frame. This header is the whole public API (plus uniplane::Error from engine/vk/error.h).
+// own world frame. This header is the whole public API (plus uniplane::Error from engine/util/error.h).
 //
 //   uniplane::Reconstructor rec(app_device, options);        // or Reconstructor(options): its own device
 //   for (each frame) rec.add_frame(frame);                   // keyframes picked online, fragments run
@@ -65,7 +65,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/vk/error.h"  // uniplane::Error, the type of every error thrown here
+#include "engine/util/error.h"  // uniplane::Error, the type of every error thrown here
 
 namespace uniplane {
 

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "engine/vk/device_setup.h"
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 namespace uniplane::test {
 

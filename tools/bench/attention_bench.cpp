@@ -8,8 +8,8 @@
 
 #include "engine/ops/attention.h"
 #include "engine/tensor.h"
+#include "engine/util/error.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/memory.h"
 #include "engine/vk/profiler.h"
 #include "engine/vk/recorder.h"

@@ -11,8 +11,8 @@
 
 #include "engine/ops/bilinear_sample.h"
 #include "engine/tensor.h"
+#include "engine/util/error.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/profiler.h"
 #include "tools/bench/bench_util.h"
 #include "tools/bench/bilinear_peer.h"

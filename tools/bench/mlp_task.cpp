@@ -7,7 +7,7 @@
 #include "engine/nn/functional.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/basic.h"
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 namespace uniplane::bench {
 

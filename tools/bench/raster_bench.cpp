@@ -10,8 +10,8 @@
 
 #include "engine/ops/plane_raster.h"
 #include "engine/tensor.h"
+#include "engine/util/error.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
 #include "engine/vk/profiler.h"
 #include "tools/bench/bench_util.h"
 #include "tools/bench/raster_peer.h"

@@ -1,21 +1,14 @@
-// Error types of the engine. Every failed Vulkan call becomes a VulkanError that names the call, the
-// VkResult and what the engine was doing; everything else the engine refuses is an Error.
+// Checked Vulkan calls. Every failed Vulkan call becomes a VulkanError that names the call, the VkResult
+// and what the engine was doing; everything else the engine refuses is an Error (engine/util/error.h).
 #pragma once
 
 #include <vulkan/vulkan.h>
 
-#include <stdexcept>
 #include <string>
 
-namespace uniplane {
+#include "engine/util/error.h"
 
-// Base of every exception the engine throws on purpose (bad arguments, limits, unsupported features).
-class Error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-namespace vk {
+namespace uniplane::vk {
 
 // "VK_ERROR_OUT_OF_DEVICE_MEMORY" etc.; unknown codes print as their number.
 const char* result_name(VkResult result);
@@ -38,8 +31,7 @@ class VulkanError : public Error {
 // Throws VulkanError unless result is VK_SUCCESS (or one of the non-error codes the caller accepts).
 void check(VkResult result, const char* call, const std::string& context);
 
-}  // namespace vk
-}  // namespace uniplane
+}  // namespace uniplane::vk
 
 // UP_VK(vkCreateBuffer(...), "tensor 'x' (4 MiB)") checks the result and names the call in the error.
 #define UP_VK(expr, context) ::uniplane::vk::check((expr), #expr, (context))

@@ -1,4 +1,4 @@
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 
 #include <string>
 
