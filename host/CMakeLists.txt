@@ -13,6 +13,7 @@ target_link_libraries(uniplane_host PUBLIC uniplane_engine Eigen3::Eigen ${OpenC
 set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/pipeline/default_weights.cpp" PROPERTIES
                             COMPILE_DEFINITIONS "UNIPLANE_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 
+# The CLI (host/cli/) sits above the host beside tools/: it registers the bench commands of tools/bench.
 file(GLOB _cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
 add_executable(uniplane ${_cli_sources})
 target_link_libraries(uniplane PRIVATE uniplane_host uniplane_bench CLI11::CLI11 uniplane_warnings)

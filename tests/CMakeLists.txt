@@ -17,7 +17,14 @@ file(GLOB_RECURSE _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 foreach(_test IN LISTS _tests)
   get_filename_component(_name "${_test}" NAME_WE)
   add_executable(${_name} "${_test}")
-  target_link_libraries(${_name} PRIVATE uniplane_test_support uniplane_bench GTest::gtest_main uniplane_warnings)
+  target_link_libraries(${_name} PRIVATE uniplane_test_support GTest::gtest_main uniplane_warnings)
+  # Only tests that use the benches' code (an #include of tools/bench/) link the bench library.
+  # (Read at configure time; a test file's edit re-runs the configure so the choice follows it.)
+  file(STRINGS "${_test}" _bench_includes REGEX "^#include \"tools/bench/")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_test}")
+  if(_bench_includes)
+    target_link_libraries(${_name} PRIVATE uniplane_bench)
+  endif()
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # Command-line tests (cli_*_test.cpp) run the built `uniplane` executable (tests/support/run_cli.h); so

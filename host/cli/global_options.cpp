@@ -1,9 +1,3 @@
-#include <cstdlib>
-#include <filesystem>
-#include <iostream>
-
-#include "engine/util/error.h"
-#include "engine/vk/profiler.h"
 #include "host/cli/commands.h"
 
 namespace uniplane::cli {
@@ -23,50 +17,6 @@ void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.add_option("--shader-dir", g.shader_dir,
                  "Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp "
                  "replaces shader <name> (e.g. DIR/elementwise/unary.comp); its interface must not change");
-}
-
-vk::ContextOptions context_options(const GlobalOptions& g) {
-  vk::ContextOptions o;
-  o.device = g.device;
-  o.validation = g.validation;
-  o.profile = !g.profile.empty();
-  o.shader_dir = g.shader_dir;
-  o.kernels = g.kernels == "cpu"   ? vk::KernelTarget::cpu
-              : g.kernels == "gpu" ? vk::KernelTarget::gpu
-                                   : vk::KernelTarget::automatic;
-  if (!g.no_cache) {
-    if (!g.cache_dir.empty()) {
-      o.pipeline_cache_dir = g.cache_dir;
-    } else if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
-      o.pipeline_cache_dir = (std::filesystem::path(xdg) / "uniplane").string();
-    } else if (const char* home = std::getenv("HOME"); home && *home) {
-      o.pipeline_cache_dir = (std::filesystem::path(home) / ".cache" / "uniplane").string();
-    }
-  }
-  return o;
-}
-
-void finish_profile(vk::Context& ctx, const GlobalOptions& g) {
-  if (g.profile.empty() || !ctx.profiler()) return;
-  ctx.profiler()->write_chrome_trace(g.profile);
-  std::cout << "\nGPU time per op (" << ctx.caps().name << "):\n" << ctx.profiler()->format_table();
-  std::cout << "profile: " << ctx.profiler()->events().size() << " dispatches written to " << g.profile
-            << "\n";
-}
-
-void run_profiled_bench(const GlobalOptions& g, const std::function<void(vk::Context&)>& bench) {
-  vk::ContextOptions co = context_options(g);
-  co.profile = true;
-  vk::Context ctx(co);
-  bench(ctx);
-  finish_profile(ctx, g);
-}
-
-void run_checked_bench(const GlobalOptions& g, const std::function<int(vk::Context&)>& bench,
-                       const std::string& mismatch) {
-  int rc = 0;
-  run_profiled_bench(g, [&](vk::Context& ctx) { rc = bench(ctx); });
-  if (rc != 0) throw Error(mismatch);
 }
 
 }  // namespace uniplane::cli

@@ -1,10 +1,12 @@
-// The `uniplane` command line: one subcommand per file in host/cli/.
+// The `uniplane` command line: one subcommand per file in host/cli/ (the bench commands in
+// tools/bench/commands/).
 #include <CLI/CLI.hpp>
 
 #include <exception>
 #include <iostream>
 
 #include "host/cli/commands.h"
+#include "tools/bench/bench_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"UniPlane-VK: 3D plane reconstruction from posed monocular video, on Vulkan compute"};
@@ -13,7 +15,7 @@ int main(int argc, char** argv) {
   uniplane::cli::GlobalOptions global;
   uniplane::cli::add_global_options(app, global);
   uniplane::cli::add_devices_command(app, global);
-  uniplane::cli::add_bench_command(app, global);
+  uniplane::bench::add_bench_command(app, global);
   uniplane::cli::add_eval_command(app, global);
   uniplane::cli::add_info_command(app, global);
   uniplane::cli::add_synth_command(app, global);

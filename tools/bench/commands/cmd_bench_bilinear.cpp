@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
 #include "tools/bench/bilinear_bench.h"
+#include "tools/bench/commands/bench_subcommands.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_bilinear(CLI::App& bench, GlobalOptions& g) {
+void add_bench_bilinear(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::BilinearBenchOptions>();
   auto* cmd =
       bench.add_subcommand("bilinear",
@@ -28,4 +28,4 @@ void add_bench_bilinear(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

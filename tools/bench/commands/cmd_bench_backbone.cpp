@@ -2,12 +2,12 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
 #include "tools/bench/backbone_bench.h"
+#include "tools/bench/commands/bench_subcommands.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_backbone(CLI::App& bench, GlobalOptions& g) {
+void add_bench_backbone(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::BackboneBenchOptions>();
   auto* cmd =
       bench.add_subcommand("backbone", "MNASNet + FPN backbone: ms per image, GFLOP/s, per layer type");
@@ -20,4 +20,4 @@ void add_bench_backbone(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -2,12 +2,12 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
 #include "tools/bench/backproject_bench.h"
+#include "tools/bench/commands/bench_subcommands.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_backproject(CLI::App& bench, GlobalOptions& g) {
+void add_bench_backproject(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::BackprojectBenchOptions>();
   auto* cmd = bench.add_subcommand(
       "backproject", "Back-projection forward and backward per level of a 96^3 fragment, 9 views");
@@ -23,4 +23,4 @@ void add_bench_backproject(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
 #include "tools/bench/attention_bench.h"
+#include "tools/bench/commands/bench_subcommands.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_attention(CLI::App& bench, GlobalOptions& g) {
+void add_bench_attention(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::AttentionBenchOptions>();
   auto* cmd = bench.add_subcommand("attention",
                                    "Masked multi-head attention (ops::attention_forward / backward), fused "
@@ -27,4 +27,4 @@ void add_bench_attention(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

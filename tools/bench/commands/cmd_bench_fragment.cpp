@@ -16,13 +16,13 @@
 #include "engine/ops/sparse_voxels.h"
 #include "engine/util/error.h"
 #include "engine/vk/recorder.h"
-#include "host/cli/commands.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"
 #include "tools/bench/bench_util.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/sparse_conv_peer.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
 namespace {
 
@@ -223,7 +223,7 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
 
 }  // namespace
 
-void add_bench_fragment(CLI::App& bench, GlobalOptions& g) {
+void add_bench_fragment(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<FragmentBenchOptions>();
   auto* cmd = bench.add_subcommand("fragment-forward",
                                    "Full 3-level coarse-to-fine forward on one rendered fragment: backbone "
@@ -251,4 +251,4 @@ void add_bench_fragment(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/sparse_conv_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_sparse(CLI::App& bench, GlobalOptions& g) {
+void add_bench_sparse(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::SparseBenchOptions>();
   auto* cmd =
       bench.add_subcommand("sparse",
@@ -27,4 +27,4 @@ void add_bench_sparse(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

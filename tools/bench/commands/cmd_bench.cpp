@@ -3,25 +3,30 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
+#include "tools/bench/bench_commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/gemm_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_backproject(CLI::App& bench, GlobalOptions& g);  // cmd_bench_backproject.cpp
-void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g);   // cmd_bench_kernel_map.cpp
-void add_bench_alloc(CLI::App& bench, GlobalOptions& g);        // cmd_bench_alloc.cpp
-void add_bench_sparse(CLI::App& bench, GlobalOptions& g);       // cmd_bench_sparse.cpp
-void add_bench_fragment(CLI::App& bench, GlobalOptions& g);     // cmd_bench_fragment.cpp
-void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g);  // cmd_bench_point_voxel.cpp
-void add_bench_bilinear(CLI::App& bench, GlobalOptions& g);     // cmd_bench_bilinear.cpp
-void add_bench_attention(CLI::App& bench, GlobalOptions& g);    // cmd_bench_attention.cpp
-void add_bench_decoder(CLI::App& bench, GlobalOptions& g);      // cmd_bench_decoder.cpp
-void add_bench_raster(CLI::App& bench, GlobalOptions& g);       // cmd_bench_raster.cpp
+void run_profiled_bench(const RunOptions& g, const std::function<void(vk::Context&)>& bench) {
+  vk::ContextOptions co = context_options(g);
+  co.profile = true;
+  vk::Context ctx(co);
+  bench(ctx);
+  finish_profile(ctx, g);
+}
+
+void run_checked_bench(const RunOptions& g, const std::function<int(vk::Context&)>& bench,
+                       const std::string& mismatch) {
+  int rc = 0;
+  run_profiled_bench(g, [&](vk::Context& ctx) { rc = bench(ctx); });
+  if (rc != 0) throw Error(mismatch);
+}
 
 namespace {
 
-void add_bench_gemm(CLI::App& bench, GlobalOptions& g) {
+void add_bench_gemm(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::GemmBenchOptions>();
   auto* cmd = bench.add_subcommand(
       "gemm", "Shader GEMM (packing included) vs Eigen float GEMM (-O3 -march=native, OpenMP)");
@@ -52,7 +57,7 @@ void add_bench_gemm(CLI::App& bench, GlobalOptions& g) {
 
 }  // namespace
 
-void add_bench_command(CLI::App& app, GlobalOptions& g) {
+void add_bench_command(CLI::App& app, RunOptions& g) {
   auto* bench = app.add_subcommand("bench", "Benchmarks: median figures beside the best CPU peer");
   bench->require_subcommand(1);
   add_bench_gemm(*bench, g);
@@ -71,4 +76,4 @@ void add_bench_command(CLI::App& app, GlobalOptions& g) {
   add_bench_raster(*bench, g);
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

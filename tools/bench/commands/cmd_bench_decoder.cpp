@@ -3,12 +3,12 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/decoder_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_decoder(CLI::App& bench, GlobalOptions& g) {
+void add_bench_decoder(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::DecoderBenchOptions>();
   auto* cmd = bench.add_subcommand(
       "decoder", "Plane decoder: ms per fragment (forward; forward + backward), attention GFLOP/s");
@@ -24,4 +24,4 @@ void add_bench_decoder(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -3,12 +3,12 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
 #include "tools/bench/alloc_bench.h"
+#include "tools/bench/commands/bench_subcommands.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_alloc(CLI::App& bench, GlobalOptions& g) {
+void add_bench_alloc(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::AllocBenchOptions>();
   auto no_cache = std::make_shared<bool>(false);
   auto* cmd =
@@ -26,4 +26,4 @@ void add_bench_alloc(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/kernel_map_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g) {
+void add_bench_kernel_map(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::KernelMapBenchOptions>();
   auto* cmd = bench.add_subcommand(
       "kernel-map",
@@ -22,4 +22,4 @@ void add_bench_kernel_map(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

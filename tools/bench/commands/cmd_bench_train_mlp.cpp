@@ -3,11 +3,11 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
 #include "host/util/loss_curve.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/train_mlp_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
 namespace {
 struct TrainMlpArgs {
@@ -18,7 +18,7 @@ struct TrainMlpArgs {
 };
 }  // namespace
 
-void add_bench_train_mlp(CLI::App& bench, GlobalOptions& g) {
+void add_bench_train_mlp(CLI::App& bench, RunOptions& g) {
   auto a = std::make_shared<TrainMlpArgs>();
   auto* cmd = bench.add_subcommand(
       "train-mlp",
@@ -52,4 +52,4 @@ void add_bench_train_mlp(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

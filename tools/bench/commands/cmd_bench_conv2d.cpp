@@ -2,12 +2,12 @@
 #include <iostream>
 #include <memory>
 
-#include "host/cli/commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/conv2d_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_conv2d(CLI::App& bench, GlobalOptions& g) {
+void add_bench_conv2d(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::Conv2dBenchOptions>();
   auto* cmd = bench.add_subcommand(
       "conv2d", "conv2d forward/backward (3x3 dense, 1x1, depthwise), every scheme, beside the GEMM");
@@ -18,4 +18,4 @@ void add_bench_conv2d(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench

@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "engine/util/error.h"
-#include "host/cli/commands.h"
+#include "tools/bench/commands/bench_subcommands.h"
 #include "tools/bench/point_voxel_bench.h"
 
-namespace uniplane::cli {
+namespace uniplane::bench {
 
-void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g) {
+void add_bench_point_voxel(CLI::App& bench, RunOptions& g) {
   auto o = std::make_shared<bench::PointVoxelBenchOptions>();
   auto* cmd = bench.add_subcommand("point-voxel",
                                    "SPVCNN point branch on a fragment's wall voxels: trilinear devoxelize, "
@@ -25,4 +25,4 @@ void add_bench_point_voxel(CLI::App& bench, GlobalOptions& g) {
   });
 }
 
-}  // namespace uniplane::cli
+}  // namespace uniplane::bench
