@@ -18,9 +18,9 @@
 #include <string>
 #include <utility>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/ops/tsdf_occupancy.h"
 #include "host/fragments/backproject_view.h"
+#include "host/volume_net/coarse_to_fine.h"
 #include "tests/support/box_room.h"
 #include "tests/support/test_device.h"
 
@@ -37,7 +37,7 @@ class CoarseToFine : public VkTest {};
 struct Fixture {
   ops::FragmentGrid grid;
   std::vector<ops::DepthFrame> frames;
-  std::vector<nn::LevelImages> images;  // per level: features at 1/16, 1/8, 1/4
+  std::vector<volume_net::LevelImages> images;  // per level: features at 1/16, 1/8, 1/4
 };
 
 Fixture make_fixture(vk::Context& ctx) {
@@ -62,7 +62,7 @@ Fixture make_fixture(vk::Context& ctx) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1, 1);
   for (int factor : {16, 8, 4}) {
-    nn::LevelImages level;
+    volume_net::LevelImages level;
     const int w = kWidth / factor, h = kHeight / factor, c = 4;
     std::vector<float> feats(size_t(9 * w * h * c));
     for (float& x : feats) x = u(rng);
@@ -128,11 +128,11 @@ PassStats oracle_pass(vk::Context& ctx, const Fixture& f, const Convention& conv
   oopt.nest_finer_levels = nest;
   oopt.centre_samples = centre;
   const auto gt = ops::fuse_occupancy_levels(ctx, f.frames, oopt);
-  const nn::OracleOccupancy oracle(f.grid, gt);
-  nn::CoarseToFineOptions copt;
+  const volume_net::OracleOccupancy oracle(f.grid, gt);
+  volume_net::CoarseToFineOptions copt;
   copt.centre_samples = centre;
   copt.frustum_views = conv.frustum;
-  const auto levels = nn::run_coarse_to_fine(ctx, f.grid, f.images, oracle.network(ctx), copt);
+  const auto levels = volume_net::run_coarse_to_fine(ctx, f.grid, f.images, oracle.network(ctx), copt);
   PassStats st;
   EXPECT_EQ(levels.size(), 3u);
   if (levels.size() != 3) return st;
@@ -262,14 +262,14 @@ TEST_F(CoarseToFine, TrainingCapsKeepASeededSubset) {
   oopt.origin = f.grid.origin;
   oopt.strides = {4, 2, 1};
   const auto gt = ops::fuse_occupancy_levels(ctx(), f.frames, oopt);
-  const nn::OracleOccupancy oracle(f.grid, gt);
-  nn::CoarseToFineOptions opt;
+  const volume_net::OracleOccupancy oracle(f.grid, gt);
+  volume_net::CoarseToFineOptions opt;
   opt.caps = {1000, 4000, 9000};  // below the rule's counts at every level (PlanarRecon: 4096/16384/65536)
   opt.seed = 11;
-  const auto a = nn::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
-  const auto b = nn::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
+  const auto a = volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
+  const auto b = volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
   opt.seed = 12;
-  const auto c = nn::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
+  const auto c = volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
   for (size_t l = 0; l < 3; ++l) {
     SCOPED_TRACE("level " + std::to_string(l));
     EXPECT_GT(a[l].kept_by_rule, opt.caps[l]);
@@ -291,8 +291,8 @@ TEST_F(CoarseToFine, TrainingCapsKeepASeededSubset) {
   EXPECT_EQ(a[1].voxels.size(), 8 * opt.caps[0]);
   EXPECT_EQ(a[2].voxels.size(), 8 * opt.caps[1]);
   // PlanarRecon's caps do not bind on this scene (2606 / 10910 / 43442 kept by the rule).
-  opt.caps = nn::training_caps();
-  const auto t = nn::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
+  opt.caps = volume_net::training_caps();
+  const auto t = volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, oracle.network(ctx()), opt);
   for (size_t l = 0; l < 3; ++l) {
     EXPECT_LT(t[l].kept_by_rule, opt.caps[l]);
     EXPECT_EQ(t[l].kept.level.size(), t[l].kept_by_rule);
@@ -301,32 +301,32 @@ TEST_F(CoarseToFine, TrainingCapsKeepASeededSubset) {
 
 TEST_F(CoarseToFine, RejectsBadArguments) {
   const Fixture f = make_fixture(ctx());
-  const nn::LevelNetwork none;
-  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, none), Error);
-  const nn::LevelNetwork zero = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
-                                    const Tensor&) {
-    return nn::LevelOutput{Tensor(), Tensor::empty(ctx(), {v.size() + 1}, DType::f32, "bad_logits")};
+  const volume_net::LevelNetwork none;
+  EXPECT_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, none), Error);
+  const volume_net::LevelNetwork zero = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
+                                            const Tensor&) {
+    return volume_net::LevelOutput{Tensor(), Tensor::empty(ctx(), {v.size() + 1}, DType::f32, "bad_logits")};
   };
-  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero), Error);  // wrong logit count
-  nn::CoarseToFineOptions opt;
+  EXPECT_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, zero), Error);  // wrong logit count
+  volume_net::CoarseToFineOptions opt;
   opt.strides = {4, 2};  // 2 levels for 3 image levels
-  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
+  EXPECT_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
   opt.strides = {4, 2, 1};
   opt.caps = {10, 20};
-  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
+  EXPECT_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, zero, opt), Error);
   // The image-frustum view test needs the image size; PlanarRecon's feature-map test does not.
-  const nn::LevelNetwork keep_none = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
-                                         const Tensor&) {
-    return nn::LevelOutput{
+  const volume_net::LevelNetwork keep_none = [&](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& v,
+                                                 const Tensor&) {
+    return volume_net::LevelOutput{
         Tensor(), Tensor::from(ctx(), {v.size()}, std::vector<float>(size_t(v.size()), -1.0f), "logits")};
   };
   auto no_size = f.images;
   no_size[0].image_width = 0;
-  EXPECT_NO_THROW(nn::run_coarse_to_fine(ctx(), f.grid, f.images, keep_none));
-  EXPECT_THROW(nn::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none), Error);
-  nn::CoarseToFineOptions map_frame;
+  EXPECT_NO_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, f.images, keep_none));
+  EXPECT_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none), Error);
+  volume_net::CoarseToFineOptions map_frame;
   map_frame.frustum_views = false;
-  EXPECT_NO_THROW(nn::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none, map_frame));
+  EXPECT_NO_THROW(volume_net::run_coarse_to_fine(ctx(), f.grid, no_size, keep_none, map_frame));
 }
 
 }  // namespace

@@ -1,13 +1,13 @@
 // Coarse-to-fine level pieces (engine/ops/level_input.h) against the CPU reference: the keep rule on
 // random logits and counts (ties at the threshold and at min_views included), the input assembly with and
-// without parent features on odd sizes; the seeded random keep of the caps (engine/nn/coarse_to_fine.h);
+// without parent features on odd sizes; the seeded random keep of the caps (engine/nn/rng.h);
 // argument checks. Results are copies and comparisons, so they must match exactly.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
-#include "engine/nn/coarse_to_fine.h"
+#include "engine/nn/rng.h"
 #include "engine/ops/level_input.h"
 #include "engine/tensor.h"
 #include "tests/reference/level_input.h"

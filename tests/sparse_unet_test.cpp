@@ -4,8 +4,9 @@
 // double-precision reference (tests/reference/sparse_unet, built from the op references) within 1e-4 · max|y|
 // + 1e-3 |y|; the tape's gradients of the input and of parameters across the network against central finite
 // differences of the reference (h = 1e-5) within 2e-3 · max|g| + 2e-2 |g|; the LevelNetwork adapter's sorting
-// and un-sorting; a safetensors round trip; and the whole coarse-to-fine pass (engine/nn/coarse_to_fine) with
-// the U-Net's own logits on a small rendered box room, which must finish with finite outputs.
+// and un-sorting; a safetensors round trip; and the whole coarse-to-fine pass
+// (host/volume_net/coarse_to_fine) with the U-Net's own logits on a small rendered box room, which must
+// finish with finite outputs.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -341,9 +342,10 @@ TEST_F(SparseUNet, LevelNetworkSortsAndRestoresTheLevelOrder) {
   std::vector<volume_net::LevelResult> results;
   volume_net::LevelNetworkOptions lo;
   lo.results = &results;
-  const nn::LevelNetwork network = volume_net::make_level_network(ctx(), net, small_grid(), lo);
+  const volume_net::LevelNetwork network = volume_net::make_level_network(ctx(), net, small_grid(), lo);
   vk::Recorder rec(ctx());
-  const nn::LevelOutput out = network(rec, nullptr, 0, level, Tensor::from(ctx(), {n, 5}, xl, "input"));
+  const volume_net::LevelOutput out =
+      network(rec, nullptr, 0, level, Tensor::from(ctx(), {n, 5}, xl, "input"));
   rec.submit_and_wait();
   ASSERT_EQ(results.size(), 1u);
 
@@ -410,9 +412,9 @@ TEST_F(SparseUNet, CoarseToFinePassWithTheUNet) {
     poses.push_back(test::look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.4)));
   }
   nn::Rng rng(6);
-  std::vector<nn::LevelImages> images;
+  std::vector<volume_net::LevelImages> images;
   for (int factor : {4, 2, 1}) {  // 2 channels per level: the tiny preset's inputs (6, 14, 14)
-    nn::LevelImages level;
+    volume_net::LevelImages level;
     level.image_width = w;
     level.image_height = hgt;
     const int iw = w / factor, ih = hgt / factor;
@@ -433,8 +435,8 @@ TEST_F(SparseUNet, CoarseToFinePassWithTheUNet) {
   std::vector<volume_net::LevelResult> results;
   volume_net::LevelNetworkOptions lo;
   lo.results = &results;
-  const auto levels =
-      nn::run_coarse_to_fine(ctx(), grid, images, volume_net::make_level_network(ctx(), net, grid, lo));
+  const auto levels = volume_net::run_coarse_to_fine(ctx(), grid, images,
+                                                     volume_net::make_level_network(ctx(), net, grid, lo));
   ASSERT_EQ(levels.size(), 3u);
   ASSERT_EQ(results.size(), 3u);
   EXPECT_EQ(levels[0].voxels.size(), 8 * 8 * 8);

@@ -1,12 +1,24 @@
 #include "engine/nn/rng.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "engine/ops/op_util.h"
 
 namespace uniplane::nn {
 
 namespace {
 uint64_t rotl(uint64_t x, int k) {
   return (x << k) | (x >> (64 - k));
+}
+
+// Uniform in [0, bound): modulo with rejection of the last partial range (no modulo bias).
+uint64_t uniform_below(uint64_t& state, uint64_t bound) {
+  for (;;) {
+    const uint64_t x = splitmix64(state);
+    const uint64_t r = x % bound;
+    if (x - r <= UINT64_MAX - (bound - 1)) return r;
+  }
 }
 }  // namespace
 
@@ -56,6 +68,21 @@ uint64_t Rng::below(uint64_t n) {
   uint64_t x = next_u64();
   while (x >= limit) x = next_u64();
   return x % n;
+}
+
+std::vector<int32_t> random_keep(int64_t n, int64_t keep, uint64_t seed) {
+  ops::require(n >= 0 && n < (int64_t(1) << 31), "coarse to fine", "random_keep: n out of range");
+  keep = std::clamp<int64_t>(keep, 0, n);
+  std::vector<int32_t> idx(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) idx[size_t(i)] = int32_t(i);
+  uint64_t state = seed;
+  for (int64_t i = 0; i < keep; ++i) {
+    const int64_t j = i + int64_t(uniform_below(state, uint64_t(n - i)));
+    std::swap(idx[size_t(i)], idx[size_t(j)]);
+  }
+  idx.resize(size_t(keep));
+  std::sort(idx.begin(), idx.end());
+  return idx;
 }
 
 }  // namespace uniplane::nn

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 namespace uniplane::nn {
 
@@ -41,5 +42,10 @@ class Rng {
   bool has_spare_ = false;
   double spare_ = 0;
 };
+
+// A seeded random subset: `keep` of the indices [0, n) in increasing order (all of them when keep >= n).
+// Deterministic for (n, keep, seed) on every platform (SplitMix64, partial Fisher-Yates); the training
+// caps of a coarse-to-fine pass draw their kept voxels with it.
+std::vector<int32_t> random_keep(int64_t n, int64_t keep, uint64_t seed);
 
 }  // namespace uniplane::nn

@@ -37,7 +37,7 @@ struct OccupancyOptions {
   bool nest_finer_levels = true;
   // Sample a level's voxel at the centre of its cell of finest voxels, origin + (c + (stride − 1) / 2) ·
   // finest_voxel_size, instead of its corner (PlanarRecon's convention: false). Must match
-  // CoarseToFineOptions::centre_samples (engine/nn/coarse_to_fine.h).
+  // CoarseToFineOptions::centre_samples (host/volume_net/coarse_to_fine.h).
   bool centre_samples = true;
 };
 

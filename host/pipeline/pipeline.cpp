@@ -55,13 +55,13 @@ ScenePlan plan_scene(const std::string& dir, const host::SceneReadOptions& read,
   return s;
 }
 
-std::vector<nn::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse, const Tensor& mid,
-                                          const Tensor& fine) {
+std::vector<volume_net::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse,
+                                                  const Tensor& mid, const Tensor& fine) {
   if (in.views.empty()) throw Error("pipeline level_images: the fragment has no views");
-  std::vector<nn::LevelImages> images;
+  std::vector<volume_net::LevelImages> images;
   const std::pair<const Tensor*, double> maps[3] = {{&coarse, 16.0}, {&mid, 8.0}, {&fine, 4.0}};
   for (const auto& [map, factor] : maps) {
-    nn::LevelImages li;
+    volume_net::LevelImages li;
     li.features = *map;
     li.image_width = in.views.front().width;
     li.image_height = in.views.front().height;
@@ -72,14 +72,15 @@ std::vector<nn::LevelImages> level_images(const FragmentInputs& in, const Tensor
   return images;
 }
 
-std::vector<nn::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
-                                                   const FragmentInputs& in, nn::Tape* tape) {
+std::vector<volume_net::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
+                                                           const FragmentInputs& in, nn::Tape* tape) {
   const backbone::FpnOutputs maps = model.backbone().forward(rec, in.images, tape);
   return level_images(in, maps.coarse, maps.mid, maps.fine);
 }
 
 FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in,
-                           const std::vector<nn::LevelImages>& images, const RunOptions& o, nn::Tape* tape) {
+                           const std::vector<volume_net::LevelImages>& images, const RunOptions& o,
+                           nn::Tape* tape) {
   const volume_net::SparseVoxelNet& net = model.volume();
   std::vector<volume_net::LevelResult> results;
   std::vector<volume_net::LevelNetworkStage> stages;
@@ -88,32 +89,32 @@ FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const F
   lo.count_flops = o.timings != nullptr && o.count_flops;
   lo.stages = &stages;
   lo.results = &results;
-  const nn::LevelNetwork unet = volume_net::make_level_network(ctx, net, in.grid, lo);
+  const volume_net::LevelNetwork unet = volume_net::make_level_network(ctx, net, in.grid, lo);
 
   // The keep rule's logits: the network's, or the occupancy ground truth's.
-  std::unique_ptr<nn::OracleOccupancy> truth;
+  std::unique_ptr<volume_net::OracleOccupancy> truth;
   if (o.keep_by_truth) {
     if (in.occupancy.empty()) throw Error("run_fragment: keep_by_truth needs FragmentInputs::occupancy");
-    truth = std::make_unique<nn::OracleOccupancy>(in.grid, in.occupancy);
+    truth = std::make_unique<volume_net::OracleOccupancy>(in.grid, in.occupancy);
   }
   std::vector<double> input_ms;
   auto mark = Clock::now();
-  const nn::LevelNetwork network = [&](vk::Recorder& rec, nn::Tape* t, size_t level, const ops::VoxelLevel& v,
-                                       const Tensor& input) {
+  const volume_net::LevelNetwork network = [&](vk::Recorder& rec, nn::Tape* t, size_t level,
+                                               const ops::VoxelLevel& v, const Tensor& input) {
     input_ms.push_back(ms_since(mark));
-    nn::LevelOutput y = unet(rec, t, level, v, input);
+    volume_net::LevelOutput y = unet(rec, t, level, v, input);
     if (truth) y.keep_logits = truth->logits(ctx, v);
     mark = Clock::now();
     return y;
   };
 
-  nn::CoarseToFineOptions c2f = model.config().coarse_to_fine;
-  c2f.caps = o.mode == PipelineMode::train ? (o.caps.empty() ? nn::training_caps() : o.caps)
+  volume_net::CoarseToFineOptions c2f = model.config().coarse_to_fine;
+  c2f.caps = o.mode == PipelineMode::train ? (o.caps.empty() ? volume_net::training_caps() : o.caps)
                                            : std::vector<int64_t>{};
   c2f.seed = o.seed;
   mark = Clock::now();
   FragmentOutputs out;
-  out.levels = nn::run_coarse_to_fine(ctx, in.grid, images, network, c2f, tape);
+  out.levels = volume_net::run_coarse_to_fine(ctx, in.grid, images, network, c2f, tape);
 
   const volume_net::LevelResult& finest = results.back();
   out.coords = out.levels.back().voxels.coords;
@@ -184,7 +185,7 @@ FragmentOutputs run_fragment(vk::Context& ctx, PipelineModel& model, const Fragm
   const auto t0 = Clock::now();
 
   // 1. Backbone: the three feature maps of every keyframe, as level images with their cameras.
-  std::vector<nn::LevelImages> images;
+  std::vector<volume_net::LevelImages> images;
   {
     vk::Recorder rec(ctx);
     images = backbone_level_images(rec, model, in, tape);

@@ -5,7 +5,7 @@
 //   per fragment:
 //     keyframes ─ read, resize to the backbone's size, normalise ─> FragmentInputs  (fragment_inputs.h)
 //     images ─ MnasFpn ─> feature maps at 1/16, 1/8, 1/4                          (backbone_level_images)
-//     per level, coarsest first (nn::run_coarse_to_fine):
+//     per level, coarsest first (volume_net::run_coarse_to_fine):
 //       voxels ─ back-project the level's maps ─> [parent | mean | std | count | depth]
 //              ─ sparse U-Net + occupancy head ─> keep rule (+ caps in training) ─> children
 //     finest level ─ plane heads (normal, offset, centre) and embedding ξ
@@ -22,13 +22,13 @@
 #include <string>
 #include <vector>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/tape.h"
 #include "host/decoder/plane_decoder.h"
 #include "host/fragments/fragments.h"
 #include "host/io/scene_reader.h"
 #include "host/pipeline/fragment_inputs.h"
 #include "host/pipeline/pipeline_model.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 namespace uniplane::pipeline {
 
@@ -42,8 +42,8 @@ ScenePlan plan_scene(const std::string& dir, const host::SceneReadOptions& read 
 
 enum class PipelineMode {
   // Batch norms on batch statistics; the kept voxels per level capped (RunOptions::caps, default
-  // PlanarRecon's nn::training_caps()) by a seeded random subset. PlanarRecon / NeuralRecon keep by the
-  // predicted logits in training as well; keep_by_truth swaps in the occupancy ground truth.
+  // PlanarRecon's volume_net::training_caps()) by a seeded random subset. PlanarRecon / NeuralRecon keep by
+  // the predicted logits in training as well; keep_by_truth swaps in the occupancy ground truth.
   train,
   // Folded batch norms, no caps, no backward (a tape is refused).
   eval,
@@ -61,7 +61,7 @@ struct StageTimings {
 
 struct RunOptions {
   PipelineMode mode = PipelineMode::eval;
-  std::vector<int64_t> caps;  // train only: kept voxels per level; empty = nn::training_caps()
+  std::vector<int64_t> caps;  // train only: kept voxels per level; empty = volume_net::training_caps()
   uint64_t seed = 0;          // train only: the random keep under the caps
   // Keep by FragmentInputs::occupancy (+1 occupied / −1 not, with the view-count rule) instead of the
   // predicted logits: the voxel sets no longer depend on the parameters (gradient checks, teacher-forced
@@ -79,8 +79,9 @@ struct RunOptions {
 
 struct FragmentOutputs {
   // Every level, coarsest first: its voxels, back-projection, network input, features and occupancy
-  // logits in the level's voxel order, the rule's count and the kept selection (nn::CoarseToFineLevel).
-  std::vector<nn::CoarseToFineLevel> levels;
+  // logits in the level's voxel order, the rule's count and the kept selection
+  // (volume_net::CoarseToFineLevel).
+  std::vector<volume_net::CoarseToFineLevel> levels;
   // The finest level, in the order of levels.back().voxels (N voxels; N may be 0):
   Tensor coords;     // (N, 4) i32 finest-resolution voxel coordinates (x, y, z, 0)
   Tensor features;   // (N, c4) f32 U-Net output
@@ -101,15 +102,15 @@ struct FragmentOutputs {
 // The backbone's three maps of in.images turned into the coarse-to-fine pass's level images (coarsest
 // first, K of each view scaled to the map). Records into rec; in train mode with a tape, records the
 // backbone's backward.
-std::vector<nn::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
-                                                   const FragmentInputs& in, nn::Tape* tape);
+std::vector<volume_net::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
+                                                           const FragmentInputs& in, nn::Tape* tape);
 // The same from ready-made maps (coarse 1/16, mid 1/8, fine 1/4; e.g. random maps in a bench).
-std::vector<nn::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse, const Tensor& mid,
-                                          const Tensor& fine);
+std::vector<volume_net::LevelImages> level_images(const FragmentInputs& in, const Tensor& coarse,
+                                                  const Tensor& mid, const Tensor& fine);
 
 // Coarse to fine with the model's sparse U-Net and heads on the given level images (submits and waits).
 FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in,
-                           const std::vector<nn::LevelImages>& images, const RunOptions& options,
+                           const std::vector<volume_net::LevelImages>& images, const RunOptions& options,
                            nn::Tape* tape = nullptr);
 
 // The plane decoder on the finest level of `out` (fills positions, key_rows and decoder; submits and

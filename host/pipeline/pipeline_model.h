@@ -10,11 +10,11 @@
 #include <string>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/module.h"
 #include "host/backbone/mnasnet_fpn.h"
 #include "host/decoder/plane_decoder.h"
 #include "host/fragments/fragment_config.h"
+#include "host/volume_net/coarse_to_fine.h"
 #include "host/volume_net/sparse_unet.h"
 
 namespace uniplane::pipeline {
@@ -24,7 +24,7 @@ struct PipelineConfig {
   volume_net::SparseUNetConfig volume = volume_net::SparseUNetConfig::paper();
   // Strides, keep threshold, min views, sampling conventions. caps and seed are set per run (pipeline.h
   // RunOptions), so those two fields are ignored here.
-  nn::CoarseToFineOptions coarse_to_fine;
+  volume_net::CoarseToFineOptions coarse_to_fine;
   // The plane decoder; its embedding_channels must be the U-Net's embedding head width.
   decoder::PlaneDecoderConfig decoder = decoder::PlaneDecoderConfig::small();
   // Keyframes and fragment volumes the network was trained on (volume size, voxel edge, views per fragment):

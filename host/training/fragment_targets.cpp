@@ -4,10 +4,10 @@
 #include <limits>
 #include <string>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"
 #include "host/training/target_assembly.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 namespace uniplane::host::training {
 
@@ -71,7 +71,7 @@ FragmentTargets fragment_targets(const synth::SynthScene& scene, const ops::Frag
   t.occupancy = occupancy_targets(grid, levels, occupancy, kOp);
 
   // Scene plane of every finest voxel, then the shared numbering and per-voxel targets.
-  const nn::OracleOccupancy oracle(grid, occupancy);
+  const volume_net::OracleOccupancy oracle(grid, occupancy);
   const double max_distance = o.max_distance_voxels * grid.voxel_size;
   const double margin = o.polygon_margin_voxels * grid.voxel_size;
   std::vector<int> scene_of(finest.coords.size(), -1);

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <map>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/util/error.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_reader.h"
 #include "host/pipeline/pipeline.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 namespace uniplane::host::training {
 
@@ -171,7 +171,7 @@ FragmentTargets mesh_fragment_targets(const PlaneMeshGT& gt, const ops::Fragment
   FragmentTargets t;
   t.occupancy = occupancy_targets(grid, levels, occupancy, kOp);
 
-  const nn::OracleOccupancy oracle(grid, occupancy);
+  const volume_net::OracleOccupancy oracle(grid, occupancy);
   const double max_d2 = o.max_distance_m * o.max_distance_m;
   std::vector<int> source(finest.coords.size(), -1);
   std::vector<size_t> nearest;

@@ -1,8 +1,8 @@
 #include "host/training/target_assembly.h"
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 namespace uniplane::host::training {
 
@@ -21,7 +21,7 @@ std::vector<std::vector<float>> occupancy_targets(const ops::FragmentGrid& grid,
                                                   const std::vector<LevelVoxels>& levels,
                                                   const std::vector<ops::OccupancyLevel>& occupancy,
                                                   const std::string& op) {
-  const nn::OracleOccupancy oracle(grid, occupancy);
+  const volume_net::OracleOccupancy oracle(grid, occupancy);
   std::vector<std::vector<float>> out;
   for (const LevelVoxels& level : levels) {
     if (!has_occupancy_stride(occupancy, level.stride))

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <optional>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/synth/synth_rng.h"
 #include "host/training/fragment_targets.h"
 #include "host/training/track_training.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 namespace uniplane::host::training {
 
@@ -23,7 +23,7 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
   StepResult r;
   pipeline::RunOptions ro;
   ro.mode = pipeline::PipelineMode::train;
-  ro.caps = c.caps.empty() ? nn::training_caps() : c.caps;
+  ro.caps = c.caps.empty() ? volume_net::training_caps() : c.caps;
   ro.seed = synth::derive_seed(c.seed, 3 * uint64_t(step));
   ro.keep_by_truth = c.keep_by_truth;
   ro.key_threshold = c.train_key_threshold;

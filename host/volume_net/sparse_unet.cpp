@@ -196,8 +196,8 @@ LevelResult SparseVoxelNet::forward(vk::Recorder& rec, nn::Tape* tape, ops::Kern
   return r;
 }
 
-nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
-                                    const ops::FragmentGrid& grid, const LevelNetworkOptions& o) {
+volume_net::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
+                                            const ops::FragmentGrid& grid, const LevelNetworkOptions& o) {
   if (o.count_flops && !o.separate_submissions)
     throw Error("sparse U-Net level network: count_flops needs separate_submissions");
   return [&ctx, &net, grid, o](vk::Recorder& rec, nn::Tape* tape, size_t level, const ops::VoxelLevel& voxels,
@@ -214,7 +214,7 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
       LevelResult empty{Tensor::empty(ctx, {0, c4}, DType::f32, "unet.features"), {}};
       empty.heads.occupancy = Tensor::empty(ctx, {0}, DType::f32, "occupancy");
       if (o.results) o.results->push_back(empty);
-      return nn::LevelOutput{empty.features, empty.heads.occupancy};
+      return volume_net::LevelOutput{empty.features, empty.heads.occupancy};
     }
     auto t0 = std::chrono::steady_clock::now();
     const ops::SortedVoxels sorted = ops::sort_unique(ctx, voxels.coords, voxels.stride);
@@ -256,7 +256,7 @@ nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
       if (from->defined()) *to = nn::gather_rows(rec, tape, *from, sorted.inverse);
     if (o.stages) o.stages->push_back(stage);
     if (o.results) o.results->push_back(result);
-    return nn::LevelOutput{result.features, result.heads.occupancy};
+    return volume_net::LevelOutput{result.features, result.heads.occupancy};
   };
 }
 

@@ -38,11 +38,11 @@
 #include <optional>
 #include <vector>
 
-#include "engine/nn/coarse_to_fine.h"
 #include "engine/nn/layers.h"
 #include "engine/nn/module.h"
 #include "engine/ops/kernel_map.h"
 #include "engine/ops/point_voxel.h"
+#include "host/volume_net/coarse_to_fine.h"
 #include "host/volume_net/sparse_blocks.h"
 #include "host/volume_net/sparse_unet_config.h"
 
@@ -156,13 +156,14 @@ struct LevelNetworkOptions {
   std::vector<LevelResult>* results = nullptr;       // appended to: features and heads, in the level's order
 };
 
-// The nn::LevelNetwork of engine/nn/coarse_to_fine.h from the net: per level the voxels are sorted
+// The volume_net::LevelNetwork of engine/nn/coarse_to_fine.h from the net: per level the voxels are sorted
 // (ops::sort_unique: the U-Net's maps need sorted sets), the U-Net and heads run on the sorted rows, and
 // features (c4) and occupancy logits come back in the level's own order. net.levels() must match the
 // pass's levels; `ctx`, `net` and the options' sinks must outlive the returned function. With the tape the
 // pass hands it, the gather into sorted order, the U-Net, the heads and the gathers back to the level's
 // order are recorded, so gradients reach the level input and every parameter of the level.
-nn::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
-                                    const ops::FragmentGrid& grid, const LevelNetworkOptions& options = {});
+volume_net::LevelNetwork make_level_network(vk::Context& ctx, const SparseVoxelNet& net,
+                                            const ops::FragmentGrid& grid,
+                                            const LevelNetworkOptions& options = {});
 
 }  // namespace uniplane::volume_net

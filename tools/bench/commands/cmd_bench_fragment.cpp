@@ -114,7 +114,7 @@ void run_fragment_bench(vk::Context& ctx, const FragmentBenchOptions& o, std::os
   const ops::FragmentGrid& grid = in.grid;
   pipeline::PipelineModel model(config);
   model.materialize(ctx, 1);
-  std::vector<nn::LevelImages> fixed_images;  // --random-maps: the level images of random maps
+  std::vector<volume_net::LevelImages> fixed_images;  // --random-maps: the level images of random maps
   if (o.random_maps) {
     const auto maps = random_maps(ctx, bc, o.views);
     fixed_images = pipeline::level_images(in, maps[0], maps[1], maps[2]);

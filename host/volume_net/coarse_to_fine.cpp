@@ -1,4 +1,4 @@
-#include "engine/nn/coarse_to_fine.h"
+#include "host/volume_net/coarse_to_fine.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -7,38 +7,23 @@
 #include "engine/nn/functional_backproject.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_volume.h"
+#include "engine/nn/rng.h"
 #include "engine/ops/level_input.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/vk/context.h"
 
-namespace uniplane::nn {
+namespace uniplane::volume_net {
 
 namespace {
 
 constexpr const char* kOp = "coarse to fine";
 
-uint64_t splitmix64(uint64_t& state) {
-  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// Uniform in [0, bound): modulo with rejection of the last partial range (no modulo bias).
-uint64_t uniform_below(uint64_t& state, uint64_t bound) {
-  for (;;) {
-    const uint64_t x = splitmix64(state);
-    const uint64_t r = x % bound;
-    if (x - r <= UINT64_MAX - (bound - 1)) return r;
-  }
-}
-
 // The cap on the kept voxels: a seeded random subset of the selection, in input order.
 ops::VoxelSelection apply_cap(vk::Context& ctx, const ops::VoxelSelection& sel, int64_t cap, uint64_t seed) {
   const int64_t m = sel.level.size();
   if (cap <= 0 || m <= cap) return sel;
-  const auto keep = random_keep(m, cap, seed);
+  const auto keep = nn::random_keep(m, cap, seed);
   const auto coords = sel.level.coords.download<int32_t>();
   const auto rows = sel.rows.download<int32_t>();
   std::vector<int32_t> kc(static_cast<size_t>(cap) * 4), kr(static_cast<size_t>(cap));
@@ -56,25 +41,10 @@ ops::VoxelSelection apply_cap(vk::Context& ctx, const ops::VoxelSelection& sel, 
 
 }  // namespace
 
-std::vector<int32_t> random_keep(int64_t n, int64_t keep, uint64_t seed) {
-  ops::require(n >= 0 && n < (int64_t(1) << 31), kOp, "random_keep: n out of range");
-  keep = std::clamp<int64_t>(keep, 0, n);
-  std::vector<int32_t> idx(static_cast<size_t>(n));
-  for (int64_t i = 0; i < n; ++i) idx[size_t(i)] = int32_t(i);
-  uint64_t state = seed;
-  for (int64_t i = 0; i < keep; ++i) {
-    const int64_t j = i + int64_t(uniform_below(state, uint64_t(n - i)));
-    std::swap(idx[size_t(i)], idx[size_t(j)]);
-  }
-  idx.resize(size_t(keep));
-  std::sort(idx.begin(), idx.end());
-  return idx;
-}
-
 std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::FragmentGrid& grid,
                                                   const std::vector<LevelImages>& images,
                                                   const LevelNetwork& network, const CoarseToFineOptions& o,
-                                                  Tape* tape) {
+                                                  nn::Tape* tape) {
   ops::require(!o.strides.empty(), kOp, "no levels given");
   ops::require(images.size() == o.strides.size(), kOp,
                std::to_string(images.size()) + " image levels given for " + std::to_string(o.strides.size()) +
@@ -190,9 +160,9 @@ Tensor OracleOccupancy::logits(vk::Context& ctx, const ops::VoxelLevel& level) c
 }
 
 LevelNetwork OracleOccupancy::network(vk::Context& ctx) const {
-  return [this, &ctx](vk::Recorder&, Tape*, size_t, const ops::VoxelLevel& voxels, const Tensor& input) {
+  return [this, &ctx](vk::Recorder&, nn::Tape*, size_t, const ops::VoxelLevel& voxels, const Tensor& input) {
     return LevelOutput{input, logits(ctx, voxels)};
   };
 }
 
-}  // namespace uniplane::nn
+}  // namespace uniplane::volume_net

@@ -1,4 +1,4 @@
-// The coarse-to-fine pass over one fragment (issue 6, point 5; PlanarRecon FragNet): level 0 is the dense
+// The coarse-to-fine pass over one fragment (PlanarRecon's FragNet): level 0 is the dense
 // grid at the coarsest stride; at each level the voxels get that level's back-projection, the network
 // input is [inherited parent features | mean | std | count | depth] (engine/ops/level_input.h), the
 // network gives per-voxel features and an occupancy logit, and the voxels with logit > threshold and
@@ -13,6 +13,10 @@
 // children, the back-projection (to the feature maps of LevelImages, when the tape tracks them or they
 // come from a recorded op such as the backbone), the level input, and whatever the LevelNetwork records
 // with the tape it is handed. The keep rule, the split and the caps carry none (they choose voxels).
+//
+// This is PlanarRecon's policy (levels, keep rule, training caps, the oracle), so it lives in the host;
+// the generic level ops it calls are the engine's (engine/ops/volume.h, level_input.h, backproject.h and
+// their tape wrappers in engine/nn).
 #pragma once
 
 #include <cstdint>
@@ -25,7 +29,7 @@
 #include "engine/ops/volume.h"
 #include "engine/tensor.h"
 
-namespace uniplane::nn {
+namespace uniplane::volume_net {
 
 // One level's 2D input: (V, H, W, C) feature maps and the views with K scaled to those maps (by W /
 // image_width, H / image_height), and the size of the images the maps were computed from (needed by
@@ -78,7 +82,7 @@ struct LevelOutput {
 };
 // Called with the level index, the level's voxels and their input (N, Cin), both ready (their work
 // submitted and finished); records into `rec`, and onto `tape` when it is not null (the pass's tape).
-using LevelNetwork = std::function<LevelOutput(vk::Recorder& rec, Tape* tape, size_t level,
+using LevelNetwork = std::function<LevelOutput(vk::Recorder& rec, nn::Tape* tape, size_t level,
                                                const ops::VoxelLevel& voxels, const Tensor& input)>;
 
 struct CoarseToFineLevel {
@@ -97,11 +101,7 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
                                                   const std::vector<LevelImages>& images,
                                                   const LevelNetwork& network,
                                                   const CoarseToFineOptions& options = {},
-                                                  Tape* tape = nullptr);
-
-// The seeded random keep of a cap: `keep` of the indices [0, n) in increasing order (all of them when
-// keep >= n). Deterministic for (n, keep, seed) on every platform (SplitMix64, partial Fisher-Yates).
-std::vector<int32_t> random_keep(int64_t n, int64_t keep, uint64_t seed);
+                                                  nn::Tape* tape = nullptr);
 
 // Logits from the occupancy ground truth: +1 for a voxel occupied at its level's stride, -1 otherwise
 // (outside the fragment too).
@@ -124,4 +124,4 @@ class OracleOccupancy {
   std::vector<Level> levels_;
 };
 
-}  // namespace uniplane::nn
+}  // namespace uniplane::volume_net
