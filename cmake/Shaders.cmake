@@ -1,8 +1,19 @@
-# Compiles every shaders/**/*.comp to SPIR-V (Vulkan 1.2) at build time and embeds the words in a
-# generated C++ registry (name -> SPIR-V). A shader that fails to compile fails the build.
+# Compiles every SHADER_ROOT/**/*.comp to SPIR-V (Vulkan 1.2) at build time and embeds the words in a
+# generated C++ registry (name -> SPIR-V, engine/vk/shader_registry.h) in NAMESPACE::generated::kRegistry.
+# A shader that fails to compile fails the build. #include is resolved from the shader's folder,
+# SHADER_ROOT/common and then INCLUDE_DIRS (a library's shaders may use the engine's shaders/common).
 #
-# The shader name is its path under shaders/ without ".comp", e.g. "gemm/gemm_rotate".
+# The shader name is its path under SHADER_ROOT without ".comp", e.g. "gemm/gemm_rotate".
+#   uniplane_embed_shaders(TARGET SHADER_ROOT NAMESPACE ns [INCLUDE_DIRS dir...])
 function(uniplane_embed_shaders target shader_root)
+  cmake_parse_arguments(PARSE_ARGV 2 _arg "" "NAMESPACE" "INCLUDE_DIRS")
+  if(NOT _arg_NAMESPACE)
+    message(FATAL_ERROR "uniplane_embed_shaders(${target}): NAMESPACE is required")
+  endif()
+  set(_includes -I${shader_root}/common)
+  foreach(_dir IN LISTS _arg_INCLUDE_DIRS)
+    list(APPEND _includes -I${_dir})
+  endforeach()
   file(GLOB_RECURSE _comps CONFIGURE_DEPENDS "${shader_root}/*.comp")
   list(SORT _comps)
   set(_gen_dir "${CMAKE_CURRENT_BINARY_DIR}/shaders_gen")
@@ -18,7 +29,7 @@ function(uniplane_embed_shaders target shader_root)
     get_filename_component(_spv_dir "${_spv}" DIRECTORY)
     add_custom_command(
       OUTPUT "${_spv}"
-      COMMAND "${GLSLANG_VALIDATOR}" -V --target-env vulkan1.2 --quiet -I${shader_root}/common
+      COMMAND "${GLSLANG_VALIDATOR}" -V --target-env vulkan1.2 --quiet ${_includes}
               --depfile "${_spv}.d" -o "${_spv}" "${_comp}"
       DEPENDS "${_comp}"
       DEPFILE "${_spv}.d"
@@ -26,7 +37,7 @@ function(uniplane_embed_shaders target shader_root)
       VERBATIM)
     add_custom_command(
       OUTPUT "${_cpp}"
-      COMMAND ${CMAKE_COMMAND} -DSPV=${_spv} -DOUT=${_cpp} -DIDENT=${_ident}
+      COMMAND ${CMAKE_COMMAND} -DSPV=${_spv} -DOUT=${_cpp} -DIDENT=${_ident} -DNAMESPACE=${_arg_NAMESPACE}
               -P "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
       DEPENDS "${_spv}" "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
       VERBATIM)
@@ -34,7 +45,7 @@ function(uniplane_embed_shaders target shader_root)
     list(APPEND _names "${_name}|${_ident}")
   endforeach()
 
-  # The registry itself: a sorted table of {name, words, count}.
+  # The registry itself: a sorted table of {name, words, count} and the folder it was compiled from.
   set(_decls "")
   set(_rows "")
   foreach(_pair IN LISTS _names)
@@ -50,11 +61,14 @@ function(uniplane_embed_shaders target shader_root)
 #include <cstddef>
 #include <cstdint>
 #include \"engine/vk/shader_registry.h\"
-namespace uniplane::vk::generated {
+namespace ${_arg_NAMESPACE}::generated {
 ${_decls}
-const ShaderEntry kShaders[] = {
+namespace {
+const ::uniplane::vk::ShaderEntry kShaders[] = {
 ${_rows}    {nullptr, nullptr, 0}};
-}  // namespace uniplane::vk::generated
+}  // namespace
+extern const ::uniplane::vk::ShaderRegistry kRegistry{kShaders, \"${shader_root}\"};
+}  // namespace ${_arg_NAMESPACE}::generated
 " @ONLY)
   target_sources(${target} PRIVATE ${_cpp_files} "${_registry}")
 endfunction()

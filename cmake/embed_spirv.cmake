@@ -10,5 +10,5 @@ string(REGEX REPLACE "([0-9a-f][0-9a-f])([0-9a-f][0-9a-f])([0-9a-f][0-9a-f])([0-
        "0x\\4\\3\\2\\1u," _words "${_hex}")
 math(EXPR _count "${_len} / 8")
 file(WRITE "${OUT}" "// Generated from ${SPV}. Do not edit.\n#include <cstddef>\n#include <cstdint>\n"
-     "namespace uniplane::vk::generated {\nextern const uint32_t ${IDENT}_spv[] = {${_words}};\n"
+     "namespace ${NAMESPACE}::generated {\nextern const uint32_t ${IDENT}_spv[] = {${_words}};\n"
      "extern const size_t ${IDENT}_spv_words = ${_count};\n}\n")

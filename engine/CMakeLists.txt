@@ -5,12 +5,10 @@ target_include_directories(uniplane_engine PUBLIC "$<BUILD_INTERFACE:${PROJECT_S
 target_link_libraries(uniplane_engine PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
                       PRIVATE uniplane_warnings)
 target_compile_definitions(uniplane_engine PUBLIC UNIPLANE_VERSION="${PROJECT_VERSION}")
-uniplane_embed_shaders(uniplane_engine "${PROJECT_SOURCE_DIR}/shaders")
+uniplane_embed_shaders(uniplane_engine "${PROJECT_SOURCE_DIR}/shaders" NAMESPACE uniplane::vk)
 # Edited shaders compiled at run time (--shader-dir): glslang as a library, includes falling back to the
-# source tree's shaders/ (on that one file only, so the other objects keep their ccache entries).
+# folder each registry was compiled from (ShaderRegistry::source_dir).
 find_package(Threads REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 target_link_libraries(uniplane_engine PRIVATE glslang::glslang glslang::SPIRV
                       glslang::glslang-default-resource-limits)
-set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/vk/shader_override.cpp" PROPERTIES
-                            COMPILE_DEFINITIONS "UNIPLANE_SHADER_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/shaders\"")

@@ -8,6 +8,10 @@ target_include_directories(uniplane_host PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOU
 target_include_directories(uniplane_host SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(uniplane_host PUBLIC uniplane_engine Eigen3::Eigen ${OpenCV_LIBS}
                       nlohmann_json::nlohmann_json PRIVATE uniplane_warnings)
+# The host's own shaders (host/shaders/: the synthetic-scene renderer), in the host's registry
+# (host/shaders/host_shaders.h); they may include the engine's shaders/common helpers.
+uniplane_embed_shaders(uniplane_host "${CMAKE_CURRENT_SOURCE_DIR}/shaders" NAMESPACE uniplane::host
+                       INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders/common")
 # The source tree's models/ folder is one place the bundled model is looked for (default_weights.h).
 # On that one file only, so the other objects keep their compile flags (and their ccache entries).
 set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/pipeline/default_weights.cpp" PROPERTIES

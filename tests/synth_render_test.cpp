@@ -1,12 +1,19 @@
 // synth/render + synth/finish on the GPU against the double-precision reference (tests/reference/
 // synth_render.h) on generated scenes, odd image sizes and camera-path poses with fixed seeds: plane ids
 // exact except within 1e-4 m of a piece edge or a 1e-4 m depth tie, depth to 2e-6 relative, RGB within
-// 3/255 on 99% of pixels (shadow and edge pixels flip), with and without supersampling and shadows.
+// 3/255 on 99% of pixels (shadow and edge pixels flip), with and without supersampling and shadows. The
+// renderer's shaders are the host's (host/shaders/host_shaders.h), not the engine's: a context without the
+// host's registry refuses them by name.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
+#include <string>
 
+#include "engine/vk/pipeline_cache.h"
+#include "host/shaders/host_shaders.h"
 #include "host/synth/camera_path.h"
 #include "host/synth/frame_look.h"
 #include "host/synth/gpu_renderer.h"
@@ -103,6 +110,28 @@ TEST_F(SynthRender, CameraResponseChangesOnlyWhatItShould) {
   noisy.noise = 0.02f;
   noisy.noise_seed = 99;
   EXPECT_NE(r.render(pose, K, 33, 25, noisy).rgb, a.rgb);
+}
+
+TEST_F(SynthRender, ItsShadersAreTheHostsNotTheEngines) {
+  const auto engine = vk::shader_names();
+  EXPECT_EQ(std::find(engine.begin(), engine.end(), "synth/render"), engine.end());
+  const auto both = vk::shader_names({&host::host_shaders()});
+  EXPECT_NE(std::find(both.begin(), both.end(), "synth/render"), both.end());
+  EXPECT_NE(std::find(both.begin(), both.end(), "synth/finish"), both.end());
+  EXPECT_NE(std::find(both.begin(), both.end(), "basic/fill"), both.end());
+  EXPECT_EQ(vk::find_shader_in("synth/render", {&host::host_shaders()}).registry, &host::host_shaders());
+
+  auto with_host = test::TestDevice::get().make_context({});  // the test device adds the host's
+  vk::ContextOptions o;
+  auto bare = std::make_unique<vk::Context>(test::TestDevice::get().external(), o);
+  try {
+    bare->pipelines().get("synth/render");
+    FAIL() << "a context without the host's registry found synth/render";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no embedded shader named 'synth/render'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(with_host->pipelines().get("synth/finish", vk::SpecConstants().set(0, 64)));
 }
 
 }  // namespace

@@ -137,7 +137,8 @@ const DeviceListing& select_device(const std::vector<DeviceListing>& devices, co
 }
 
 Context::Context(const ContextOptions& options) : options_(options), owns_device_(true) {
-  if (!options.shader_dir.empty()) check_shader_dir(options.shader_dir);  // before any Vulkan object
+  if (!options.shader_dir.empty())
+    check_shader_dir(options.shader_dir, options.shader_registries);  // before any Vulkan object
   InstanceOptions io;
   io.validation = options.validation;
   io.on_message = options.on_message;
@@ -164,7 +165,7 @@ Context::Context(const ContextOptions& options) : options_(options), owns_device
 }
 
 Context::Context(const ExternalDevice& ext, const ContextOptions& options) : options_(options) {
-  if (!options.shader_dir.empty()) check_shader_dir(options.shader_dir);
+  if (!options.shader_dir.empty()) check_shader_dir(options.shader_dir, options.shader_registries);
   if (!ext.physical_device || !ext.device)
     throw Error("adopting a Vulkan device: the VkPhysicalDevice and VkDevice handles must not be null");
   if (options.validation)

@@ -14,6 +14,7 @@
 #include "engine/vk/caps.h"
 #include "engine/vk/instance.h"
 #include "engine/vk/memory.h"
+#include "engine/vk/shader_registry.h"
 
 namespace uniplane::vk {
 
@@ -37,6 +38,10 @@ struct ContextOptions {
   // Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp replaces shader
   // <name> (engine/vk/shader_override.h). Empty: every shader embedded.
   std::string shader_dir;
+  // Embedded shaders beyond the engine's that this context's pipelines may use, searched after the
+  // engine's (and known to the shader_dir check): a library's own, e.g. the host's
+  // (host/shaders/host_shaders.h). Not owned; each must outlive the context.
+  ShaderRegistries shader_registries;
 };
 
 // An application's device for the engine to use. Fill in what *was enabled* when the app created the

@@ -154,12 +154,14 @@ size_t PipelineCache::pipeline_count() const {
 const PipelineCache::Module& PipelineCache::module(std::string_view shader) {
   auto it = modules_.find(std::string(shader));
   if (it != modules_.end()) return it->second;
-  std::span<const uint32_t> words = find_shader(shader);
+  const FoundShader found = find_shader_in(shader, ctx_.options().shader_registries);
+  std::span<const uint32_t> words = found.words;
   Module m;
   m.iface = reflect_spirv(words, std::string(shader));
   std::optional<ShaderOverride> edited;
   if (!ctx_.options().shader_dir.empty())
-    edited = load_shader_override(ctx_.options().shader_dir, shader, words, m.iface);
+    edited =
+        load_shader_override(ctx_.options().shader_dir, shader, words, m.iface, found.registry->source_dir);
   if (edited) {
     overrides_.push_back({std::string(shader), edited->path, edited->spirv_hash, edited->same_as_embedded});
     words = edited->words;

@@ -10,10 +10,6 @@
 #include "engine/vk/shader_compiler.h"
 #include "engine/vk/shader_registry.h"
 
-#ifndef UNIPLANE_SHADER_SOURCE_DIR
-#define UNIPLANE_SHADER_SOURCE_DIR ""
-#endif
-
 namespace uniplane::vk {
 
 namespace {
@@ -66,10 +62,10 @@ uint64_t spirv_hash(std::span<const uint32_t> words) {
   return h;
 }
 
-void check_shader_dir(const std::string& dir) {
+void check_shader_dir(const std::string& dir, const ShaderRegistries& extra) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error("shader dir " + dir + ": not a directory");
-  const auto names = shader_names();
+  const auto names = shader_names(extra);
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file() || e.path().extension() != ".comp") continue;
     std::string name = fs::relative(e.path(), dir).replace_extension().generic_string();
@@ -127,19 +123,23 @@ std::string interface_difference(const ShaderInterface& a, const ShaderInterface
 
 std::optional<ShaderOverride> load_shader_override(const std::string& dir, std::string_view name,
                                                    std::span<const uint32_t> embedded,
-                                                   const ShaderInterface& embedded_iface) {
+                                                   const ShaderInterface& embedded_iface,
+                                                   const char* source_dir) {
   const fs::path file = fs::path(dir) / (std::string(name) + ".comp");
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return std::nullopt;
   ShaderOverride o;
   o.path = file.string();
   GlslCompileOptions co;
-  const fs::path source_root = UNIPLANE_SHADER_SOURCE_DIR;
+  const fs::path engine_root = engine_shaders().source_dir;
+  const fs::path source_root = source_dir ? fs::path(source_dir) : engine_root;
   co.include_dirs.push_back((fs::path(dir) / "common").string());
   if (!source_root.empty()) {
     co.include_dirs.push_back((source_root / std::string(name)).parent_path().string());
     co.include_dirs.push_back((source_root / "common").string());
   }
+  if (source_root != engine_root && !engine_root.empty())
+    co.include_dirs.push_back((engine_root / "common").string());
   o.words = compile_glsl_compute(o.path, co);
   o.iface = reflect_spirv(o.words, o.path);
   if (const std::string diff = interface_difference(embedded_iface, o.iface, o.path); !diff.empty())

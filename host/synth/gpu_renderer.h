@@ -26,7 +26,7 @@ struct RenderedFrame {
   std::vector<int32_t> ids;  // plane id of that hit; -1 = none
 };
 
-// The packed records the shader reads (see shaders/synth/render.comp), exposed for tests.
+// The packed records the shader reads (see host/shaders/synth/render.comp), exposed for tests.
 struct PackedScene {
   std::vector<float> planes;    // 7 vec4 per plane
   std::vector<float> pieces;    // 8 vec4 per piece

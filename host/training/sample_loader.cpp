@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "host/shaders/host_shaders.h"
+
 namespace uniplane::host::training {
 
 SampleLoader::SampleLoader(const vk::ContextOptions& device, const SynthSampleOptions& options,
@@ -25,7 +27,7 @@ SampleLoader::~SampleLoader() {
 void SampleLoader::run(vk::ContextOptions device, int64_t first) {
   try {
     device.profile = false;
-    vk::Context ctx(device);
+    vk::Context ctx(host::with_host_shaders(device));
     for (int64_t i = first;; ++i) {
       {
         std::unique_lock<std::mutex> lock(mutex_);

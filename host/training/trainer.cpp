@@ -9,6 +9,7 @@
 
 #include "engine/nn/checkpoint.h"
 #include "engine/util/error.h"
+#include "host/shaders/host_shaders.h"
 #include "host/synth/scene_writer.h"
 #include "host/synth/synth_rng.h"
 #include "host/synth/textures.h"
@@ -158,7 +159,7 @@ TrainSummary train(const TrainConfig& config, const DataSpec& data, const TrainR
   fs::create_directories(run / "checkpoints");
   if (!opt.resume) write_file_atomically(config_path, run_json(config, data, opt).dump(2) + "\n");
 
-  vk::Context ctx(opt.device);
+  vk::Context ctx(host::with_host_shaders(opt.device));
   pipeline::PipelineModel model(config.model);
   model.materialize(ctx, config.seed);
   nn::AdamWOptions ao;

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "engine/vk/profiler.h"
+#include "host/shaders/host_shaders.h"
 
 namespace uniplane::host {
 
@@ -26,7 +27,7 @@ vk::ContextOptions context_options(const RunOptions& g) {
       o.pipeline_cache_dir = (std::filesystem::path(home) / ".cache" / "uniplane").string();
     }
   }
-  return o;
+  return with_host_shaders(o);
 }
 
 void finish_profile(vk::Context& ctx, const RunOptions& g) {

@@ -21,7 +21,7 @@ struct RunOptions {
 };
 
 // The engine context options they select (the pipeline cache under $XDG_CACHE_HOME or ~/.cache unless
-// --cache-dir or --no-cache).
+// --cache-dir or --no-cache), with the host's shaders (host/shaders/host_shaders.h).
 vk::ContextOptions context_options(const RunOptions& o);
 // Writes --profile output (Chrome trace) and prints the per-shader table, if profiling was requested.
 void finish_profile(vk::Context& ctx, const RunOptions& o);

@@ -5,6 +5,7 @@
 
 #include "engine/vk/device_setup.h"
 #include "engine/vk/vk_check.h"
+#include "host/shaders/host_shaders.h"
 
 namespace uniplane::test {
 
@@ -67,7 +68,7 @@ TestDevice::TestDevice() {
   setup_ = std::make_unique<DeviceSetupHolder>(physical_);
   device_ = setup_->setup.create_device(queue_family_);
   extensions_ = setup_->setup.extension_names();
-  ctx_ = std::make_unique<vk::Context>(external(), vk::ContextOptions{});
+  ctx_ = std::make_unique<vk::Context>(external(), host::with_host_shaders({}));
   std::cerr << "[test device] " << ctx_->caps().name << " ("
             << vk::device_class_name(ctx_->caps().device_class) << "), push descriptors "
             << (ctx_->push_descriptors() ? "on" : "off") << "\n";
@@ -96,7 +97,7 @@ vk::ExternalDevice TestDevice::external() const {
 }
 
 std::unique_ptr<vk::Context> TestDevice::make_context(const vk::ContextOptions& options) const {
-  return std::make_unique<vk::Context>(external(), options);
+  return std::make_unique<vk::Context>(external(), host::with_host_shaders(options));
 }
 
 size_t TestDevice::message_count() const {

@@ -19,7 +19,8 @@ class TestDevice {
   static TestDevice& get();
   ~TestDevice();
 
-  // The default engine context on the test device (push descriptors on).
+  // The default engine context on the test device (push descriptors on). Every context made here can
+  // also run the host's shaders (host/shaders/host_shaders.h).
   vk::Context& ctx() { return *ctx_; }
   // Another engine context on the same adopted device with other options (e.g. no push descriptors).
   std::unique_ptr<vk::Context> make_context(const vk::ContextOptions& options) const;
