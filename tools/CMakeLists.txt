@@ -11,3 +11,11 @@ target_link_libraries(uniplane_bench PUBLIC uniplane_host uniplane_engine Eigen3
 file(GLOB _native_peers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*_peer.cpp")
 set_source_files_properties(${_native_peers} PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-DNDEBUG")
 
+# The include-direction check (tools/check_includes.py): a test, and a step of .ci/run before the build.
+if(UNIPLANE_BUILD_TESTS)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME include_direction COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_includes.py"
+                                          "${PROJECT_SOURCE_DIR}")
+  add_test(NAME include_direction_self_test
+           COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_includes.py" --self-test)
+endif()
