@@ -5,9 +5,12 @@
 // `uniplane bench decoder` with a tiny JSON config runs every pass; an unknown preset is refused.
 // `uniplane bench raster` on tiny odd sizes: every run printed, the forward agrees with the CPU peer; a
 // malformed size is refused.
+// `uniplane bench train-step` on the tiny preset: every stage is timed, the profiled step's backward is
+// split per forward stage, each with its own dispatches, and the device time fits in the step.
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <string>
 
 #include "tests/support/run_cli.h"
@@ -90,6 +93,39 @@ TEST(CliBench, RasterTinyRuns) {
   const auto bad = run_cli(UNIPLANE_CLI, "bench raster --sizes 17by11 --repeats 1");
   EXPECT_NE(bad.exit_code, 0) << bad.output;
   EXPECT_NE(bad.output.find("bench raster: size '17by11' is not WxH"), std::string::npos) << bad.output;
+}
+
+TEST(CliBench, TrainStepSplitsTheStepByStage) {
+  const auto r =
+      run_cli(UNIPLANE_CLI,
+              "--validation --no-cache bench train-step --config tiny --steps 1 --warmup 0 --top-ops 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  for (const std::string row : {"forward: backbone", "forward: level 0 U-Net", "forward: level 2 heads",
+                                "losses + backward (one submission)", "optimizer (AdamW)"})
+    EXPECT_NE(r.output.find("\n" + row + " "), std::string::npos) << row << "\n" << r.output;
+  // Each forward stage's backward ran dispatches of its own (rows of the device table).
+  const size_t device_table = r.output.find("device time per stage");
+  ASSERT_NE(device_table, std::string::npos) << r.output;
+  const std::string device = r.output.substr(device_table);
+  for (const std::string row :
+       {"forward: backbone", "forward: coarse to fine (all levels)", "losses", "loss backward",
+        "decoder backward", "coarse_to_fine backward", "backbone backward", "optimizer (AdamW)"}) {
+    std::string escaped;  // the row names hold parentheses
+    for (char c : row) escaped += (c == '(' || c == ')') ? std::string("\\") + c : std::string(1, c);
+    const std::regex re("\n" + escaped + " +([0-9.]+) +([0-9]+) ");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(device, m, re)) << row << "\n" << r.output;
+    EXPECT_GT(std::stoi(m[2].str()), 0) << row << "\n" << r.output;
+  }
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m,
+                                std::regex("step: ([0-9.]+) ms wall .*, ([0-9.]+) ms device time in ([0-9]+) "
+                                           "dispatches: the device is idle ([0-9.]+)%")))
+      << r.output;
+  EXPECT_GT(std::stod(m[2].str()), 0.0);
+  EXPECT_LE(std::stod(m[4].str()), 100.0);
+  EXPECT_NE(r.output.find("costliest ops"), std::string::npos) << r.output;
 }
 
 }  // namespace

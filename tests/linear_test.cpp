@@ -225,5 +225,54 @@ TEST_F(Linear, NoRecordingOutsideTraining) {
   rec.submit_and_wait();
 }
 
+// A mark runs during backward between the backwards of what was recorded after it and before it, and
+// runs although no gradient flows through it; it changes no gradient.
+TEST_F(Linear, TapeMarksSplitTheBackwardInRecordedOrder) {
+  TinyNet net;
+  nn::ParameterArena& arena = net.materialize(ctx(), 11);
+  nn::Rng rng(5);
+  const int64_t rows = 7;
+  const Tensor x = Tensor::from(ctx(), {rows, 3}, random_floats(rng, size_t(rows * 3), -1, 1), "x");
+  const Tensor t = Tensor::from(ctx(), {rows, 2}, random_floats(rng, size_t(rows * 2), -1, 1), "t");
+  const auto grads = [&](bool marks, std::vector<std::pair<std::string, uint32_t>>* seen) {
+    nn::Tape tape(ctx());
+    tape.track(arena);
+    vk::Recorder rec(ctx());
+    net.zero_grad(rec);
+    const auto mark = [&](const char* name) {
+      if (marks)
+        tape.mark(name, [seen, name](vk::Recorder& r) { seen->push_back({name, r.dispatch_count()}); });
+    };
+    mark("first");
+    const Tensor h = net.fc1->forward(rec, net.fc0->forward(rec, x, &tape), &tape);
+    mark("middle");
+    const Tensor loss = nn::mse_loss(rec, &tape, net.fc2->forward(rec, h, &tape), t);
+    mark("last");
+    const uint32_t before = rec.dispatch_count();
+    tape.backward(rec, loss);
+    const uint32_t after = rec.dispatch_count();
+    rec.submit_and_wait();
+    if (seen) {
+      seen->push_back({"before", before});
+      seen->push_back({"after", after});
+    }
+    return arena.grads().download<float>();
+  };
+  std::vector<std::pair<std::string, uint32_t>> seen;
+  const std::vector<float> with = grads(true, &seen), without = grads(false, nullptr);
+  EXPECT_EQ(with, without);
+  ASSERT_EQ(seen.size(), 5u);
+  EXPECT_EQ(seen[0].first, "last");
+  EXPECT_EQ(seen[1].first, "middle");
+  EXPECT_EQ(seen[2].first, "first");
+  const uint32_t before = seen[3].second, after = seen[4].second;
+  // No backward recorded after "last" but the seed; fc2 and mse between "last" and "middle"; fc0, fc1
+  // between "middle" and "first"; nothing before "first".
+  EXPECT_LE(seen[0].second, before + 1);
+  EXPECT_GT(seen[1].second, seen[0].second);
+  EXPECT_GT(seen[2].second, seen[1].second);
+  EXPECT_EQ(seen[2].second, after);
+}
+
 }  // namespace
 }  // namespace uniplane

@@ -42,6 +42,13 @@ void Tape::record(std::string op, std::vector<Tensor> outputs, Backward backward
   entries_.push_back(std::move(e));
 }
 
+void Tape::mark(std::string name, std::function<void(vk::Recorder&)> at_backward) {
+  if (replayed_) throw Error("tape: mark '" + name + "' after backward(); clear() the tape first");
+  Entry e{std::move(name), {}, {}, [f = std::move(at_backward)](vk::Recorder& rec, Tape&) { f(rec); }};
+  e.always = true;
+  entries_.push_back(std::move(e));
+}
+
 Tape::GradTarget Tape::grad_target(vk::Recorder& rec, const Tensor& t) {
   (void)rec;
   const Key k = key(t);
@@ -73,7 +80,7 @@ void Tape::backward(vk::Recorder& rec, const Tensor& root) {
   if (seed.accumulate) throw Error("tape: the root '" + root.name() + "' already has a gradient");
   ops::fill(rec, seed.tensor, 1.0f);
   for (auto it = entries_.rbegin(); it != entries_.rend(); ++it) {
-    bool reached = false;
+    bool reached = it->always;
     for (const Key& k : it->outputs) reached = reached || grads_.count(k) > 0;
     if (reached) it->backward(rec, *this);
   }

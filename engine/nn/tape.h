@@ -46,6 +46,10 @@ class Tape {
   // Records an op: `outputs` will require grad; `backward` runs during backward() if any of them has
   // received a gradient by then.
   void record(std::string op, std::vector<Tensor> outputs, Backward backward);
+  // A named point between recorded ops: `at_backward` always runs when backward() passes it, after the
+  // backwards of everything recorded later and before those of everything recorded earlier (profiling
+  // uses it to tell apart the backward of each forward stage).
+  void mark(std::string name, std::function<void(vk::Recorder&)> at_backward);
 
   // d(root)/d(t), for accumulating into: zero-filled (a fill recorded in rec) when first created.
   Tensor grad(vk::Recorder& rec, const Tensor& t);
@@ -78,6 +82,7 @@ class Tape {
     std::vector<Key> outputs;
     std::vector<Tensor> keep;  // the outputs, alive while their keys are in use
     Backward backward;
+    bool always = false;  // a mark(): runs whether or not a gradient reached it
   };
 
   vk::Context* ctx_;

@@ -14,7 +14,8 @@
 namespace uniplane::host::training {
 
 StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Optimizer& optimizer,
-                      const TrainConfig& c, const FragmentSample& sample, int64_t step, double lr) {
+                      const TrainConfig& c, const FragmentSample& sample, int64_t step, double lr,
+                      const StepObserver* observer) {
   using Clock = std::chrono::steady_clock;
   const auto ms_since = [](Clock::time_point t) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
@@ -36,6 +37,21 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
   tape.track(model.arena());
   vk::Recorder rec(ctx);
   model.zero_grad(rec);
+  const auto stage_end = [observer](const char* stage) {
+    if (observer && observer->on_stage_end) observer->on_stage_end(stage);
+  };
+  const auto recorded = [observer, &rec](const std::string& span) {
+    if (observer && observer->on_recorded) observer->on_recorded(span, rec.dispatch_count());
+  };
+  if (observer) {
+    // Each forward stage ends with a tape mark, which the backward passes at the start of that stage's
+    // own backward.
+    ro.on_stage_end = [&tape, stage_end, recorded](const char* stage) {
+      stage_end(stage);
+      const std::string span = std::string(stage) + " backward";
+      tape.mark(span, [recorded, span](vk::Recorder&) { recorded(span); });
+    };
+  }
   auto t1 = Clock::now();
   // Recorded into rec: the losses and the backward of one fragment, or of the second of a pair whose
   // first ran without tape and handed its planes over as track queries.
@@ -51,6 +67,7 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
     PairStepOptions po;
     po.prev_run = ro;
     po.prev_run.timings = nullptr;
+    po.prev_run.on_stage_end = nullptr;  // the first fragment runs without the tape its marks need
     po.next_run = ro;
     po.next_run.seed = synth::derive_seed(c.seed, 3 * uint64_t(step) + 2);
     po.tracks.seed = synth::derive_seed(po.next_run.seed, 1);
@@ -77,10 +94,15 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
     }
     t = &*single_targets;
     r.targets_ms = ms_since(t1);
+    stage_end("targets");
+    recorded("losses");
     loss = fragment_loss(ctx, rec, &tape, loss_inputs(*y), *t, lo);
+    recorded("loss backward");
     tape.backward(rec, loss->total);
+    recorded("end");
   }
   r.backbone_ms = timings.backbone_ms;
+  r.stages = timings;
   r.decoder_ms = timings.decoder_ms;
   r.voxels = y->coords.defined() ? y->coords.dim(0) : 0;
   r.keys = int64_t(y->key_rows.size());
@@ -89,6 +111,7 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
   rec.submit_and_wait();
   r.terms = pair ? pair->loss.read() : loss->read();
   r.backward_ms = ms_since(t1);
+  stage_end("backward");
   t1 = Clock::now();
   if (std::isfinite(r.terms.total)) {
     vk::Recorder update(ctx);
@@ -98,6 +121,7 @@ StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Opti
     r.updated = true;
   }
   r.update_ms = ms_since(t1);
+  stage_end("update");
   r.ms = ms_since(t0);
   return r;
 }

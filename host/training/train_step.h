@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <string>
 
 #include "engine/nn/optimizer.h"
 #include "host/pipeline/pipeline_model.h"
@@ -29,10 +31,25 @@ struct StepResult {
   double targets_ms = 0;                   //   the targets on the host
   double backward_ms = 0;                  //   matching, the losses and the whole backward
   double update_ms = 0;                    //   the optimizer step
+  pipeline::StageTimings stages;           // the forward's stages (of the second fragment of a pair)
+};
+
+// Hooks for benchmarks and profilers (bench train-step); a step without them runs unchanged.
+struct StepObserver {
+  // After each stage's device work has completed: the forward's "backbone", "coarse_to_fine" and
+  // "decoder", then "targets", "backward" (the recorder with the losses and the whole backward),
+  // "update".
+  std::function<void(const char* stage)> on_stage_end;
+  // Single-fragment steps: while the losses and the backward are recorded into the step's one recorder,
+  // the number of dispatches recorded into it so far at the start of "losses", of "loss backward", and
+  // of the backward of each forward stage ("decoder backward", "coarse_to_fine backward", "backbone
+  // backward"); that recorder's dispatch total comes with "end".
+  std::function<void(const std::string& span, uint32_t recorded)> on_recorded;
 };
 
 // The per-step seeds (caps' random keep, decoder keys, matcher samples) derive from (config.seed, step).
 StepResult train_step(vk::Context& ctx, pipeline::PipelineModel& model, nn::Optimizer& optimizer,
-                      const TrainConfig& config, const FragmentSample& sample, int64_t step, double lr);
+                      const TrainConfig& config, const FragmentSample& sample, int64_t step, double lr,
+                      const StepObserver* observer = nullptr);
 
 }  // namespace uniplane::host::training

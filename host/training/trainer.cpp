@@ -70,18 +70,6 @@ LossCurve curve_until(const std::string& path, const std::vector<std::string>& n
   return c;
 }
 
-SynthSampleOptions sample_options(const TrainConfig& c, const DataSpec& d) {
-  SynthSampleOptions o;
-  o.fragments = c.model.fragments;
-  o.width = int(c.model.backbone.width);
-  o.height = int(c.model.backbone.height);
-  o.scene_frames = d.scene_frames;
-  if (d.photos) o.scene.photos = synth::find_photos(synth::default_photo_dirs());
-  o.occupancy_strides.assign(c.model.coarse_to_fine.strides.begin(), c.model.coarse_to_fine.strides.end());
-  o.augment = c.augment;
-  return o;
-}
-
 // Sample i: a training scene and the draws of its sample, from (seed, i) alone.
 SampleRequest sample_request(const TrainConfig& c, const DataSpec& d, int64_t i) {
   const uint64_t h = synth::derive_seed(c.seed ^ 0x747261696eull, uint64_t(i));
@@ -127,6 +115,18 @@ nlohmann::json run_json(const TrainConfig& c, const DataSpec& d, const TrainRunO
 }
 
 }  // namespace
+
+SynthSampleOptions synth_sample_options(const TrainConfig& c, const DataSpec& d) {
+  SynthSampleOptions o;
+  o.fragments = c.model.fragments;
+  o.width = int(c.model.backbone.width);
+  o.height = int(c.model.backbone.height);
+  o.scene_frames = d.scene_frames;
+  if (d.photos) o.scene.photos = synth::find_photos(synth::default_photo_dirs());
+  o.occupancy_strides.assign(c.model.coarse_to_fine.strides.begin(), c.model.coarse_to_fine.strides.end());
+  o.augment = c.augment;
+  return o;
+}
 
 std::string newest_checkpoint(const std::string& run_dir) {
   const fs::path dir = fs::path(run_dir) / "checkpoints";
@@ -235,7 +235,7 @@ TrainSummary train(const TrainConfig& config, const DataSpec& data, const TrainR
       << model.arena().numel() << " parameters) on " << ctx.caps().name << "; run folder " << opt.out
       << std::endl;
   SampleLoader loader(
-      opt.device, sample_options(config, data),
+      opt.device, synth_sample_options(config, data),
       [&config, &data](int64_t i) { return sample_request(config, data, i); }, first, 2, std::move(real));
   double window_ms = 0;
   int window = 0, skipped = 0;

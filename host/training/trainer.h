@@ -44,6 +44,10 @@ struct TrainSummary {
 
 TrainSummary train(const TrainConfig& config, const DataSpec& data, const TrainRunOptions& options);
 
+// The synthetic samples' options of a run: the network's fragments, image size and occupancy strides,
+// the run's augmentation, the data spec's frames and photos.
+SynthSampleOptions synth_sample_options(const TrainConfig& config, const DataSpec& data);
+
 // The newest RUN/checkpoints/step_<n>.safetensors, or "" when there is none.
 std::string newest_checkpoint(const std::string& run_dir);
 

@@ -36,5 +36,6 @@ void add_bench_bilinear(CLI::App& bench, RunOptions& g);     // cmd_bench_biline
 void add_bench_attention(CLI::App& bench, RunOptions& g);    // cmd_bench_attention.cpp
 void add_bench_decoder(CLI::App& bench, RunOptions& g);      // cmd_bench_decoder.cpp
 void add_bench_raster(CLI::App& bench, RunOptions& g);       // cmd_bench_raster.cpp
+void add_bench_train_step(CLI::App& bench, RunOptions& g);   // cmd_bench_train_step.cpp
 
 }  // namespace uniplane::bench
