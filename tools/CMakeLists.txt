@@ -9,6 +9,8 @@ target_include_directories(uniplane_bench PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(uniplane_bench PUBLIC uniplane_host uniplane_engine Eigen3::Eigen OpenMP::OpenMP_CXX
                       CLI11::CLI11 PRIVATE uniplane_warnings)
 file(GLOB _native_peers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*_peer.cpp")
+# Python peers (tools/bench/*_peer.py) run from the source tree; a bench skips them with a line elsewhere.
+target_compile_definitions(uniplane_bench PRIVATE UNIPLANE_PEER_SCRIPT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bench")
 set_source_files_properties(${_native_peers} PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-DNDEBUG")
 
 # The include-direction check (tools/check_includes.py): a test, and a step of .ci/run before the build.

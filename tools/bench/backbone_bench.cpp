@@ -1,12 +1,15 @@
 #include "tools/bench/backbone_bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/nn/functional.h"
@@ -21,6 +24,7 @@
 #include "engine/vk/recorder.h"
 #include "host/backbone/mnasnet_fpn.h"
 #include "tools/bench/bench_util.h"
+#include "tools/bench/python_peer.h"
 
 namespace uniplane::bench {
 
@@ -79,6 +83,40 @@ void print_line(std::ostream& out, const std::string& what, double flops, const 
       << fmt("%9.2f", t.device_ms) << " ms  " << fmt("%8.2f", t.device_ms / double(batch)) << " ms/image  "
       << fmt("%6.2f", flops / (t.device_ms * 1e-3) * 1e-9) << " GFLOP/s  (wall " << fmt("%.1f", t.wall_ms)
       << " ms)\n";
+}
+
+int lavapipe_threads() {
+  if (const char* v = std::getenv("LP_NUM_THREADS"); v && std::atoi(v) > 0) return std::atoi(v);
+  return int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// PyTorch's CPU build of the same network, same size, batch and threads; ratios are peer time / ours
+// (above 1: ours is faster), ours taken as wall time, the figure a user waits for.
+void print_torch_peer(std::ostream& out, const BackboneBenchOptions& o, const backbone::MnasFpnConfig& config,
+                      int64_t parameters, const Timing& ours_eval, const Timing& ours_train) {
+  const int threads = o.peer_threads > 0 ? o.peer_threads : lavapipe_threads();
+  const std::string script =
+      o.torch_peer_script.empty() ? python_peer_script("backbone_torch_peer.py") : o.torch_peer_script;
+  const PythonPeerResult r = run_python_peer(
+      script, {"--height", std::to_string(config.height), "--width", std::to_string(config.width), "--alpha",
+               fmt("%g", config.alpha), "--batch", std::to_string(o.batch), "--threads",
+               std::to_string(threads), "--repeats", std::to_string(o.repeats)});
+  if (!r.figures) {
+    out << "  peer PyTorch: skipped (" << r.skipped_because << ")\n";
+    return;
+  }
+  const nlohmann::json& j = *r.figures;
+  const double n = double(o.batch), eval_ms = j.at("eval_ms").get<double>(),
+               train_ms = j.at("train_ms").get<double>();
+  out << "  peer PyTorch " << j.at("torch").get<std::string>() << " (CPU, " << j.at("threads").get<int>()
+      << " threads, channels-last, BN folded for eval; wall, median of " << o.repeats << "; "
+      << j.at("parameters").get<int64_t>() << " parameters, ours " << parameters << "):\n"
+      << "    forward (eval)            " << fmt("%8.2f", eval_ms / n) << " ms/image   ours "
+      << fmt("%8.2f", ours_eval.wall_ms / n) << " ms/image wall   ours/peer speed "
+      << fmt("%.2f", eval_ms / ours_eval.wall_ms) << "x\n"
+      << "    forward + backward        " << fmt("%8.2f", train_ms / n) << " ms/image   ours "
+      << fmt("%8.2f", ours_train.wall_ms / n) << " ms/image wall   ours/peer speed "
+      << fmt("%.2f", train_ms / ours_train.wall_ms) << "x\n";
 }
 
 }  // namespace
@@ -225,6 +263,8 @@ void run_backbone_bench(vk::Context& ctx, const BackboneBenchOptions& o, std::os
         << " ms; the rest of the network's time is batch norms, activations, adds, upsamples, losses and "
            "gradient zeroing\n";
   }
+
+  if (o.torch_peer) print_torch_peer(out, o, config, net.arena().numel(), fwd, train);
 
   // The GEMM at 1024^3 in the same run, for comparison.
   const Tensor a = Tensor::from(ctx, {1024, 1024}, random_values(1024 * 1024, 6), "a");
