@@ -1,17 +1,12 @@
-// ops::unary / ops::binary / ops::activation_backward against the double-precision references
-// (tests/reference/elementwise.h) on fixed seeds and odd sizes, NumPy broadcasting cases, in-place
-// outputs, tails that must not write past the tensor, and the error cases.
+// ops::binary against the double-precision reference (tests/reference/elementwise.h) on fixed seeds:
+// NumPy broadcasting cases, in-place outputs, tails that must not write past the tensor, saturating
+// activations and the error cases. ops::unary and the activations' forward and backward on odd sizes are
+// op-harness cases (tests/ops/elementwise.cpp).
 //
-// Tolerances, |got - want| <= atol + rtol |want|:
-//  - exact-in-float ops (relu, relu6, neg, abs, square, add, sub, mul, max, min): rtol 1.2e-7 (one
-//    rounding of the float result), atol 0;
-//  - scale_shift: atol 1e-6 (two roundings of values below 10), div: rtol 3e-7 (2.5 ulp, Vulkan's bound);
-//  - transcendentals (exp, log, sqrt, rsqrt, sigmoid, tanh, pow): rtol 2e-6, atol 2e-7 -- about 30 ulp,
-//    far below what a wrong formula or a wrong operand gives;
-//  - activation backward vs reference: atol 5e-7 |dy|, rtol 2e-6 (1 - tanh^2 and s (1 - s) cancel near
-//    saturation, so the float error there is absolute, about 2 ulp of 1);
-//  - backward vs central differences of the forward shader (h = 1e-2, points >= 0.1 from any kink):
-//    |dx - fd| <= 1e-4 |dy| + 1e-5 (truncation h^2 f'''/6 < 4e-5, rounding 6e-8 / h).
+// Tolerances, |got - want| <= atol + rtol |want|: exact-in-float ops (add, sub, mul, max, min, square,
+// relu): rtol 1.2e-7 (one rounding of the float result), atol 0; div: rtol 3e-7 (2.5 ulp, Vulkan's bound);
+// pow: rtol 2e-6, atol 2e-7 (about 30 ulp); tanh backward: atol 5e-7 |dy|, rtol 2e-6 (1 - tanh^2
+// cancels near saturation, so the float error there is absolute, about 2 ulp of 1).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,38 +36,6 @@ std::vector<float> random_vector(size_t n, std::mt19937& rng, float lo, float hi
   std::vector<float> v(n);
   for (float& x : v) x = u(rng);
   return v;
-}
-
-struct UnaryCase {
-  UnaryOp op;
-  float lo, hi;  // input range
-  double atol, rtol;
-};
-
-const UnaryCase kUnaryCases[] = {
-    {UnaryOp::relu, -4, 4, 0, 1.2e-7},       {UnaryOp::relu6, -3, 9, 0, 1.2e-7},
-    {UnaryOp::sigmoid, -30, 30, 2e-7, 2e-6}, {UnaryOp::tanh, -12, 12, 2e-7, 2e-6},
-    {UnaryOp::exp, -20, 20, 2e-7, 2e-6},     {UnaryOp::log, 1e-3f, 100, 2e-7, 2e-6},
-    {UnaryOp::neg, -5, 5, 0, 1.2e-7},        {UnaryOp::abs, -5, 5, 0, 1.2e-7},
-    {UnaryOp::sqrt, 0, 100, 2e-7, 2e-6},     {UnaryOp::rsqrt, 1e-3f, 100, 2e-7, 2e-6},
-    {UnaryOp::square, -5, 5, 0, 1.2e-7},     {UnaryOp::scale_shift, -5, 5, 1e-6, 1.2e-7},
-};
-
-TEST_F(Elementwise, UnaryMatchesReference) {
-  std::mt19937 rng(11);
-  for (const UnaryCase& c : kUnaryCases) {
-    for (int64_t n : {1, 7, 13 * 29, 4099}) {
-      SCOPED_TRACE(std::string(ops::unary_op_name(c.op)) + " n=" + std::to_string(n));
-      auto x = random_vector(size_t(n), rng, c.lo, c.hi);
-      if (n > 4 && (c.op == UnaryOp::relu || c.op == UnaryOp::relu6)) x[3] = 0.0f;  // the kink itself
-      Tensor tx = Tensor::from(ctx(), {n}, x, "x");
-      Tensor ty = Tensor::empty(ctx(), {n}, DType::f32, "y");
-      vk::Recorder rec(ctx());
-      ops::unary(rec, c.op, tx, ty, -1.75f, 0.625f);
-      rec.submit_and_wait();
-      EXPECT_TRUE(ref::all_close(ty.download<float>(), ref::unary(c.op, x, -1.75, 0.625), c.atol, c.rtol));
-    }
-  }
 }
 
 TEST_F(Elementwise, SaturatingActivationsStayFinite) {
@@ -256,48 +219,6 @@ TEST(Broadcast, MagicDividerIsExact) {
     for (int i = 0; i < 20000; ++i) {
       const uint32_t x = any(rng);
       ASSERT_EQ(ops::divide(x, dv), x / d) << x << " / " << d;
-    }
-  }
-}
-
-// Backward against the reference and against central differences of the forward shader:
-// L = sum(w * f(x)), dL/dx = activation_backward(x, dy = w).
-TEST_F(Elementwise, ActivationBackwardMatchesReferenceAndFiniteDifferences) {
-  std::mt19937 rng(31);
-  const float h = 1e-2f;
-  for (Activation act :
-       {Activation::relu, Activation::relu6, Activation::sigmoid, Activation::tanh, Activation::none}) {
-    for (int64_t n : {1, 7, 13 * 29}) {
-      SCOPED_TRACE(std::string(ops::activation_name(act)) + " n=" + std::to_string(n));
-      auto x = random_vector(size_t(n), rng, -4, 8);
-      // Keep every sample at least 0.1 from the kinks at 0 and 6.
-      for (float& v : x)
-        for (float kink : {0.0f, 6.0f})
-          if (std::abs(v - kink) < 0.1f) v = kink + (v < kink ? -0.1f : 0.1f) * 1.5f;
-      const auto w = random_vector(size_t(n), rng, -1, 1);
-      std::vector<float> xp(x), xm(x);
-      for (size_t i = 0; i < x.size(); ++i) {
-        xp[i] += h;
-        xm[i] -= h;
-      }
-      Tensor tx = Tensor::from(ctx(), {n}, x, "x"), tw = Tensor::from(ctx(), {n}, w, "dy");
-      Tensor txp = Tensor::from(ctx(), {n}, xp, "x+h"), txm = Tensor::from(ctx(), {n}, xm, "x-h");
-      Tensor tdx = Tensor::empty(ctx(), {n}, DType::f32, "dx");
-      Tensor typ = Tensor::empty(ctx(), {n}, DType::f32, "y+"),
-             tym = Tensor::empty(ctx(), {n}, DType::f32, "y-");
-      vk::Recorder rec(ctx());
-      ops::activation_backward(rec, act, tx, tw, tdx);
-      ops::activation(rec, act, txp, typ);
-      ops::activation(rec, act, txm, tym);
-      rec.submit_and_wait();
-      const auto dx = tdx.download<float>();
-      EXPECT_TRUE(ref::all_close(dx, ref::activation_backward(act, x, w), 5e-7, 2e-6));
-      const auto yp = typ.download<float>(), ym = tym.download<float>();
-      for (size_t i = 0; i < x.size(); ++i) {
-        // The perturbation actually applied, in float.
-        const double fd = double(w[i]) * (double(yp[i]) - double(ym[i])) / (double(xp[i]) - double(xm[i]));
-        EXPECT_NEAR(dx[i], fd, 1e-4 * std::abs(w[i]) + 1e-5) << "x=" << x[i];
-      }
     }
   }
 }

@@ -1,10 +1,10 @@
-// Layer norm (engine/ops/layer_norm.h, engine/nn/layer_norm.h) against the double reference: the forward
-// (y, mean, rstd; inputs offset by +3 so a one-pass variance would lose digits) for C in {6, 37, 66, 96,
-// 2048} (r32f and rgba32f texels) and N in {1, 37, 301} (one and two 256-row chunks), plain and with a
-// residual, tolerance 2e-5 + 2e-5 |want|; the backward (dx, dresidual, dgamma, dbeta, overwritten and
-// accumulated) against the analytic double backward, tolerance 1e-5 * max|g| + 1e-4 |g|, itself checked
-// against central differences (h = 1e-5) of the double forward; the tape wrappers' gradients against
-// central differences of an MSE loss; the module's names and init; bad shapes.
+// Layer norm (engine/ops/layer_norm.h, engine/nn/layer_norm.h) against the double reference: the backward
+// (dx, dresidual, dgamma, dbeta, overwritten and accumulated) for C in {6, 37, 66, 96, 2048} and N in {1,
+// 37, 301}, plain and with a residual, against the analytic double backward, tolerance 1e-5 * max|g| +
+// 1e-4 |g|, itself checked against central differences (h = 1e-5) of the double forward; partial
+// gradients and determinism; x as its own residual through the tape; the module's names and init; bad
+// shapes. The forward and the tape wrappers' gradients against central differences are op-harness cases
+// (tests/ops/layer_norm.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,31 +36,6 @@ struct Case {
   int64_t rows, c;
 };
 const Case kCases[] = {{1, 6}, {37, 6}, {301, 37}, {37, 66}, {301, 96}, {1, 2048}, {37, 2048}};
-
-TEST_F(LayerNormTest, ForwardMatchesReference) {
-  nn::Rng rng(5);
-  for (const Case& k : kCases) {
-    for (const bool with_res : {false, true}) {
-      SCOPED_TRACE(std::to_string(k.rows) + "x" + std::to_string(k.c) + (with_res ? " +res" : ""));
-      const size_t n = size_t(k.rows * k.c);
-      const auto xv = random_floats(rng, n, 2, 4), rv = random_floats(rng, n),
-                 gv = random_floats(rng, size_t(k.c), 0.5, 1.5), bv = random_floats(rng, size_t(k.c));
-      const Tensor x = Tensor::from(ctx(), {k.rows, k.c}, xv, "x"),
-                   res = Tensor::from(ctx(), {k.rows, k.c}, rv), gamma = Tensor::from(ctx(), {k.c}, gv),
-                   beta = Tensor::from(ctx(), {k.c}, bv);
-      const Tensor y = Tensor::empty(ctx(), {k.rows, k.c});
-      const ops::LayerNormStats st = ops::layer_norm_stats(x);
-      vk::Recorder rec(ctx());
-      ops::layer_norm_forward(rec, x, gamma, beta, 1e-5f, y, st, with_res ? res : Tensor());
-      rec.submit_and_wait();
-      const auto v = with_res ? ref::add(widen(xv), widen(rv)) : widen(xv);
-      const ref::LayerNormRef want = ref::layer_norm(v, k.rows, k.c, widen(gv), widen(bv), 1e-5);
-      EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 2e-5));
-      EXPECT_TRUE(ref::all_close(st.mean.download<float>(), want.mean, 2e-5, 2e-5));
-      EXPECT_TRUE(ref::all_close(st.rstd.download<float>(), want.rstd, 2e-5, 2e-5));
-    }
-  }
-}
 
 // The analytic reference backward against central differences of the double forward (loss = sum dy * y).
 TEST_F(LayerNormTest, ReferenceBackwardMatchesFiniteDifferences) {
@@ -172,55 +147,6 @@ TEST_F(LayerNormTest, PartialGradientsAndDeterminism) {
   EXPECT_TRUE(ref::all_close(dg1.download<float>(), want.dgamma, 1e-5 * max_abs(want.dgamma), 1e-4));
   EXPECT_TRUE(ref::all_close(dres.download<float>(), want.dv, 1e-5 * max_abs(want.dv), 1e-4));
   EXPECT_EQ(dg1.download<float>(), dg2.download<float>());
-}
-
-// loss = mse(layer_norm(x) [or add_layer_norm(x, residual)], target) through the tape, every input tracked.
-TEST_F(LayerNormTest, TapeGradientsMatchFiniteDifferences) {
-  nn::Rng rng(19);
-  for (const Case& k : {Case{5, 6}, Case{3, 96}}) {
-    for (const bool with_res : {false, true}) {
-      SCOPED_TRACE(std::to_string(k.rows) + "x" + std::to_string(k.c) + (with_res ? " +res" : ""));
-      const size_t n = size_t(k.rows * k.c);
-      const auto xv = random_floats(rng, n, -2, 2), rv = random_floats(rng, n),
-                 gv = random_floats(rng, size_t(k.c), 0.5, 1.5), bv = random_floats(rng, size_t(k.c)),
-                 tv = random_floats(rng, n);
-      const Tensor x = Tensor::from(ctx(), {k.rows, k.c}, xv, "x"),
-                   res = Tensor::from(ctx(), {k.rows, k.c}, rv, "res"),
-                   gamma = Tensor::from(ctx(), {k.c}, gv, "gamma"),
-                   beta = Tensor::from(ctx(), {k.c}, bv, "beta"),
-                   target = Tensor::from(ctx(), {k.rows, k.c}, tv);
-      nn::Tape tape(ctx());
-      for (const Tensor* t : {&x, &res, &gamma, &beta}) tape.track(*t);
-      vk::Recorder rec(ctx());
-      const Tensor y = with_res ? nn::add_layer_norm(rec, &tape, x, res, gamma, beta, 1e-5f)
-                                : nn::layer_norm(rec, &tape, x, gamma, beta, 1e-5f);
-      const Tensor loss = nn::mse_loss(rec, &tape, y, target);
-      tape.backward(rec, loss);
-      rec.submit_and_wait();
-      std::vector<std::vector<double>> in{widen(xv), widen(rv), widen(gv), widen(bv)};
-      const auto ref_loss = [&](const std::vector<std::vector<double>>& p) {
-        const auto v = with_res ? ref::add(p[0], p[1]) : p[0];
-        return ref::mse(ref::layer_norm(v, k.rows, k.c, p[2], p[3], 1e-5).y, widen(tv));
-      };
-      EXPECT_NEAR(loss.download<float>()[0], ref_loss(in), 1e-5);
-      const Tensor* leaves[] = {&x, &res, &gamma, &beta};
-      for (size_t w = 0; w < 4; ++w) {
-        if (w == 1 && !with_res) {
-          EXPECT_EQ(tape.find_grad(res), nullptr);
-          continue;
-        }
-        SCOPED_TRACE(leaves[w]->name());
-        const auto fd = ref::central_difference(in[w], 1e-5, [&](const std::vector<double>& v) {
-          auto p = in;
-          p[w] = v;
-          return ref_loss(p);
-        });
-        const Tensor* g = tape.find_grad(*leaves[w]);
-        ASSERT_NE(g, nullptr);
-        EXPECT_TRUE(ref::all_close(g->download<float>(), fd, 1e-5 * max_abs(fd), 1e-4));
-      }
-    }
-  }
 }
 
 // add_layer_norm(x, x) = LayerNorm(2x): x gets both gradients.

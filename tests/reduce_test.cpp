@@ -1,6 +1,7 @@
 // ops::reduce_rows / ops::sum_all against the double-precision reference, with both row
-// formulations forced (lane per row; subgroup per row where the device supports it), on odd shapes
-// (cols = 1, primes, 100003), keepdim outputs, repeatability, and the error cases.
+// formulations forced (lane per row; subgroup per row where the device supports it): offset rows and
+// keepdim outputs, sliced views, repeatability, and the error cases. The odd shapes (cols = 1, primes,
+// 100003) of every op and formulation are op-harness cases (tests/ops/reduce.cpp).
 //
 // Tolerances: max is exact (0). sum and mean: |got - want| <= 2e-6 * sum_j |x_ij| (+ 1e-30), i.e.
 // about 30 float roundings of the row's magnitude; a dropped, repeated or misaligned element moves
@@ -47,33 +48,6 @@ void expect_rows(const std::vector<float>& got, const std::vector<double>& want,
                  const std::vector<double>& scale, double rel) {
   ASSERT_EQ(got.size(), want.size());
   for (size_t r = 0; r < got.size(); ++r) ASSERT_NEAR(got[r], want[r], rel * scale[r] + 1e-30) << "row " << r;
-}
-
-TEST_F(ReduceOps, RowsMatchReference) {
-  std::mt19937 rng(41);
-  const std::vector<Shape> shapes = {{1},    {1, 1},    {7, 1},  {1, 7},   {13, 29},    {3, 5, 7},
-                                     {5, 4}, {300, 33}, {2, 64}, {9, 129}, {2, 100000}, {1, 100003}};
-  for (const Shape& shape : shapes) {
-    const int64_t cols = shape.back(), rows = shape_numel(shape) / cols;
-    auto x = random_vector(size_t(rows * cols), rng, -1, 1);
-    Tensor tx = Tensor::from(ctx(), shape, x, "x");
-    for (RowKernel k : kernels()) {
-      for (Reduce op : {Reduce::sum, Reduce::max, Reduce::mean}) {
-        SCOPED_TRACE(std::string(ops::reduce_name(op)) + " " + shape_string(shape) + " " +
-                     ops::row_kernel_name(k));
-        Shape yshape(shape.begin(), shape.end() - 1);
-        Tensor ty = Tensor::empty(ctx(), yshape, DType::f32, "y");
-        vk::Recorder rec(ctx());
-        ops::reduce_rows(rec, op, tx, ty, k);
-        rec.submit_and_wait();
-        const auto want = ref::reduce_rows(op, x, rows, cols);
-        auto scale = ref::abs_sum_rows(x, rows, cols);
-        if (op == Reduce::mean)
-          for (double& s : scale) s /= double(cols);
-        expect_rows(ty.download<float>(), want, scale, op == Reduce::max ? 0.0 : 2e-6);
-      }
-    }
-  }
 }
 
 TEST_F(ReduceOps, OffsetRowsAndKeepdim) {

@@ -1,7 +1,8 @@
 // ops::softmax_rows / ops::softmax_rows_backward against the double-precision reference, with both row
-// formulations forced (lane per row; subgroup per row where supported), on odd shapes (cols = 1,
-// primes, 100003, 300007, rank 3), rows shifted by +-1000 (stability), a sliced view, rows past
-// llvmpipe's loop limit, and the backward against central differences of the forward shader.
+// formulations forced (lane per row; subgroup per row where supported): the backward against the analytic
+// reference on odd shapes (cols = 1, primes, 100003, rank 3), rows shifted by +-1000 (stability), a
+// sliced view, rows past llvmpipe's loop limit. The forward on odd shapes, the backward against central
+// differences and the declared FLOPs and bytes are op-harness cases (tests/ops/softmax.cpp).
 //
 // Tolerances (y in (0, 1], so stated relative to y):
 //  - forward: |y - ref| <= (1e-5 + 2e-7 sqrt(cols)) ref + 1e-12. Vulkan allows exp 3 + 2|x| ulp
@@ -10,8 +11,6 @@
 //    >= 1e-4 relative for every tested width whenever the dropped term is the largest.
 //  - backward: |dx - ref| <= (4e-6 + 2e-7 sqrt(cols)) y + 1e-12: the dot product sum_j dy_j y_j has
 //    |dy| <= 1 and sum y = 1, so its rounding error is that of a unit-scale sum.
-//  - finite differences (h = 1e-2, x in [-2, 2]): |dx - fd| <= 1e-4 + 1e-3 |fd|; truncation
-//    h^2/6 |d3L/dx3| <= 2e-5, rounding ~ cols * 6e-8 / h.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,7 +20,6 @@
 
 #include "engine/ops/softmax.h"
 #include "engine/tensor.h"
-#include "engine/vk/profiler.h"
 #include "tests/reference/softmax.h"
 #include "tests/support/test_device.h"
 
@@ -83,28 +81,6 @@ const std::vector<Shape>& odd_shapes() {
   return shapes;
 }
 
-TEST_F(Softmax, ForwardMatchesReference) {
-  std::mt19937 rng(51);
-  for (const Shape& shape : odd_shapes()) {
-    const int64_t cols = shape.back(), rows = shape_numel(shape) / cols;
-    const auto x = random_vector(size_t(rows * cols), rng, -8, 8);
-    Tensor tx = Tensor::from(ctx(), shape, x, "x");
-    const auto want = ref::softmax_rows(x, rows, cols);
-    for (RowKernel k : kernels()) {
-      SCOPED_TRACE(shape_string(shape) + " " + ops::row_kernel_name(k));
-      Tensor ty = Tensor::empty(ctx(), shape, DType::f32, "y");
-      vk::Recorder rec(ctx());
-      if (!lane_fits(k, cols, 3)) {
-        EXPECT_THROW(ops::softmax_rows(rec, tx, ty, k), Error);
-        continue;
-      }
-      ops::softmax_rows(rec, tx, ty, k);
-      rec.submit_and_wait();
-      EXPECT_TRUE(close_rel(ty.download<float>(), want, want, forward_rel(cols)));
-    }
-  }
-}
-
 TEST_F(Softmax, ForwardIsStableForLargeMagnitudes) {
   // exp(+-1000) over- or underflows float: only a max-shifted formulation gives finite, exact rows.
   std::mt19937 rng(52);
@@ -145,6 +121,12 @@ TEST_F(Softmax, RowsPastTheLoopLimit) {
                         std::vector<double>(y.begin(), y.end()), backward_rel(cols)));
   if (ctx().caps().is_lavapipe()) {
     EXPECT_THROW(ops::softmax_rows(rec, tx, ty, RowKernel::lane), Error);
+  }
+  // The widest harness row (tests/ops/softmax.cpp) is refused too where it does not fit.
+  if (!lane_fits(RowKernel::lane, 100003, 3)) {
+    Tensor wx = Tensor::empty(ctx(), {1, 100003}, DType::f32, "wide x"),
+           wy = Tensor::empty(ctx(), {1, 100003}, DType::f32, "wide y");
+    EXPECT_THROW(ops::softmax_rows(rec, wx, wy, RowKernel::lane), Error);
   }
 }
 
@@ -198,75 +180,6 @@ TEST_F(Softmax, BackwardMatchesReference) {
       EXPECT_TRUE(close_rel(tdx.download<float>(), want, yd, backward_rel(cols)));
     }
   }
-}
-
-// L(x) = sum w * softmax(x); dL/dx = softmax_rows_backward(y = softmax(x), dy = w). Every element is
-// perturbed by +-h in its own copy of the input, so all 2n forward evaluations are one dispatch each.
-TEST_F(Softmax, BackwardMatchesCentralDifferences) {
-  std::mt19937 rng(55);
-  const float h = 1e-2f;
-  for (const Shape& shape : {Shape{1, 1}, Shape{3, 7}, Shape{2, 37}}) {
-    const int64_t cols = shape.back(), rows = shape_numel(shape) / cols, n = rows * cols;
-    const auto x = random_vector(size_t(n), rng, -2, 2);
-    const auto w = random_vector(size_t(n), rng, -1, 1);
-    std::vector<float> xp, xm;
-    for (int64_t i = 0; i < n; ++i) {
-      xp.insert(xp.end(), x.begin(), x.end());
-      xm.insert(xm.end(), x.begin(), x.end());
-      xp[size_t(i * n + i)] += h;
-      xm[size_t(i * n + i)] -= h;
-    }
-    const Shape big = {n * rows, cols};
-    Tensor txp = Tensor::from(ctx(), big, xp, "x+h"), txm = Tensor::from(ctx(), big, xm, "x-h");
-    Tensor tx = Tensor::from(ctx(), shape, x, "x"), tw = Tensor::from(ctx(), shape, w, "w");
-    for (RowKernel k : kernels()) {
-      SCOPED_TRACE(shape_string(shape) + " " + ops::row_kernel_name(k));
-      Tensor typ = Tensor::empty(ctx(), big, DType::f32, "y+"),
-             tym = Tensor::empty(ctx(), big, DType::f32, "y-");
-      Tensor ty = Tensor::empty(ctx(), shape, DType::f32, "y"),
-             tdx = Tensor::empty(ctx(), shape, DType::f32, "dx");
-      vk::Recorder rec(ctx());
-      ops::softmax_rows(rec, txp, typ, k);
-      ops::softmax_rows(rec, txm, tym, k);
-      ops::softmax_rows(rec, tx, ty, k);
-      ops::softmax_rows_backward(rec, ty, tw, tdx, k);
-      rec.submit_and_wait();
-      const auto yp = typ.download<float>(), ym = tym.download<float>(), dx = tdx.download<float>();
-      for (int64_t i = 0; i < n; ++i) {
-        double lp = 0, lm = 0;
-        for (int64_t j = 0; j < n; ++j) {
-          lp += double(w[size_t(j)]) * yp[size_t(i * n + j)];
-          lm += double(w[size_t(j)]) * ym[size_t(i * n + j)];
-        }
-        const double fd = (lp - lm) / (2.0 * h);
-        EXPECT_NEAR(dx[size_t(i)], fd, 1e-4 + 1e-3 * std::abs(fd)) << "element " << i;
-      }
-    }
-  }
-}
-
-TEST_F(Softmax, DeclaresFlopsAndBytes) {
-  vk::ContextOptions o;
-  o.profile = true;
-  auto engine = test::TestDevice::get().make_context(o);
-  const int64_t rows = 5, cols = 37, n = rows * cols;
-  Tensor x = Tensor::from(*engine, {rows, cols}, std::vector<float>(size_t(n), 0.5f), "x");
-  Tensor y = Tensor::empty(*engine, {rows, cols}, DType::f32, "y"),
-         dx = Tensor::empty(*engine, {rows, cols}, DType::f32, "dx");
-  vk::Recorder rec(*engine);
-  ops::softmax_rows(rec, x, y);
-  ops::softmax_rows_backward(rec, y, x, dx);
-  rec.submit_and_wait();
-  const auto events = engine->profiler()->events();
-  ASSERT_EQ(events.size(), 2u);
-  EXPECT_EQ(events[0].name, "softmax_rows");
-  EXPECT_DOUBLE_EQ(events[0].flops, 5.0 * n);
-  EXPECT_DOUBLE_EQ(events[0].bytes, 8.0 * n);  // x read, y written
-  EXPECT_EQ(events[1].name, "softmax_rows_backward");
-  EXPECT_DOUBLE_EQ(events[1].flops, 4.0 * n);
-  EXPECT_DOUBLE_EQ(events[1].bytes, 12.0 * n);  // y and dy read, dx written
-  // Uniform rows: y = 1 / cols everywhere.
-  for (float v : y.download<float>()) EXPECT_NEAR(v, 1.0 / cols, 1e-7);
 }
 
 TEST_F(Softmax, RejectsBadArguments) {

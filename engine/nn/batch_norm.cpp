@@ -1,5 +1,6 @@
 #include "engine/nn/batch_norm.h"
 
+#include "engine/nn/tape_grads.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::nn {
@@ -27,17 +28,12 @@ Tensor batch_norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Paramete
   const Tensor g = gamma.value, b = beta.value;
   const ops::Activation act = params.activation;
   tape->record("batch_norm " + gamma.name, {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor* dy = t.find_grad(y);
-    if (!dy) throw Error("tape: batch_norm backward ran without a gradient for its output");
-    auto target = [&](const Tensor& v) {
-      const Tape::GradTarget gt = t.grad_target(r, v);
-      return ops::GradOut{gt.tensor, gt.accumulate};
-    };
+    const Tensor dy = upstream(t, y, "batch_norm");
     ops::BatchNormGrads grads;
-    if (wx) grads.dx = target(x);
-    if (wg) grads.dgamma = target(g);
-    if (wb) grads.dbeta = target(b);
-    ops::batch_norm_backward(r, x, g, b, stats, *dy, act, grads);
+    if (wx) grads.dx = target_of(r, t, x);
+    if (wg) grads.dgamma = target_of(r, t, g);
+    if (wb) grads.dbeta = target_of(r, t, b);
+    ops::batch_norm_backward(r, x, g, b, stats, dy, act, grads);
   });
   return y;
 }

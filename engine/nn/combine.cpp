@@ -1,5 +1,6 @@
 #include "engine/nn/combine.h"
 
+#include "engine/nn/tape_grads.h"
 #include "engine/ops/elementwise.h"
 #include "engine/ops/upsample.h"
 #include "engine/vk/error.h"
@@ -26,10 +27,9 @@ Tensor add(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tensor& b) {
   const bool wa = tape->requires_grad(a), wb = tape->requires_grad(b);
   if (!wa && !wb) return y;
   tape->record("add", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor* dy = t.find_grad(y);
-    if (!dy) throw Error("tape: add backward ran without a gradient for its output");
-    if (wa) accumulate_into(r, t, a, *dy);
-    if (wb) accumulate_into(r, t, b, *dy);
+    const Tensor dy = upstream(t, y, "add");
+    if (wa) accumulate_into(r, t, a, dy);
+    if (wb) accumulate_into(r, t, b, dy);
   });
   return y;
 }
@@ -45,13 +45,9 @@ Tensor upsample_nearest2x(vk::Recorder& rec, Tape* tape, const Tensor& x, const 
   const bool wx = tape->requires_grad(x), ws = skip.defined() && tape->requires_grad(skip);
   if (!wx && !ws) return y;
   tape->record("upsample_nearest2x", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor* dy = t.find_grad(y);
-    if (!dy) throw Error("tape: upsample backward ran without a gradient for its output");
-    if (wx) {
-      const Tape::GradTarget g = t.grad_target(r, x);
-      ops::upsample_nearest2x_backward(r, *dy, {g.tensor, g.accumulate});
-    }
-    if (ws) accumulate_into(r, t, skip, *dy);
+    const Tensor dy = upstream(t, y, "upsample_nearest2x");
+    if (wx) ops::upsample_nearest2x_backward(r, dy, target_of(r, t, x));
+    if (ws) accumulate_into(r, t, skip, dy);
   });
   return y;
 }

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "engine/nn/tape_grads.h"
 #include "engine/vk/error.h"
 
 namespace uniplane::nn {
@@ -24,17 +25,12 @@ Tensor conv2d(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& w
   if (!wants_x && !wants_w && !wants_b) return y;
   const Tensor w = weight.value;
   tape->record("conv2d " + weight.name, {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor* dy = t.find_grad(y);
-    if (!dy) throw Error("tape: conv2d backward ran without a gradient for its output");
-    auto target = [&](const Tensor& v) {
-      const Tape::GradTarget g = t.grad_target(r, v);
-      return ops::GradOut{g.tensor, g.accumulate};
-    };
+    const Tensor dy = upstream(t, y, "conv2d");
     ops::Conv2dGrads g;
-    if (wants_x) g.dx = target(x);
-    if (wants_w) g.dweight = target(w);
-    if (wants_b) g.dbias = target(b);
-    ops::conv2d_backward(r, x, w, params, y, *dy, g);
+    if (wants_x) g.dx = target_of(r, t, x);
+    if (wants_w) g.dweight = target_of(r, t, w);
+    if (wants_b) g.dbias = target_of(r, t, b);
+    ops::conv2d_backward(r, x, w, params, y, dy, g);
   });
   return y;
 }

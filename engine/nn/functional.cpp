@@ -20,8 +20,7 @@ Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& w
   if (!wants_x && !wants_w && !wants_b) return y;
   const Tensor w = weight.value;
   tape->record("linear " + weight.name, {y}, [=](vk::Recorder& r, Tape& t) {
-    // The gradient may have been made for a reshape of y (the tape shares it): view it as y.
-    const Tensor dy = upstream(t, y, "linear").reshape(y.shape());
+    const Tensor dy = upstream(t, y, "linear");
     ops::LinearGrads g;
     if (wants_x) g.dx = target_of(r, t, x);
     if (wants_w) g.dweight = target_of(r, t, w);
@@ -39,7 +38,7 @@ Tensor activation(vk::Recorder& rec, Tape* tape, const Tensor& x, ops::Activatio
   ops::activation(rec, act, x, y);
   if (tape && tape->requires_grad(x))
     tape->record(std::string("activation ") + ops::activation_name(act), {y}, [=](vk::Recorder& r, Tape& t) {
-      const Tensor& dy = upstream(t, y, "activation");
+      const Tensor dy = upstream(t, y, "activation");
       const ops::GradOut g = target_of(r, t, x);
       if (!g.accumulate) {
         ops::activation_backward(r, act, x, dy, g.tensor);
@@ -114,7 +113,7 @@ Tensor weighted_sum(vk::Recorder& rec, Tape* tape, const Tensor& a, float wa, co
   const bool wants_a = tape->requires_grad(a), wants_b = tape->requires_grad(b);
   if (!wants_a && !wants_b) return y;
   tape->record("weighted_sum", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor& dy = upstream(t, y, "weighted_sum");
+    const Tensor dy = upstream(t, y, "weighted_sum");
     if (ops::same_elements(a, b)) {
       ops::weighted_sum_backward(r, dy, wa + wb, target_of(r, t, a), 0.0f, {});
       return;

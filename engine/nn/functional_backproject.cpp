@@ -10,7 +10,7 @@ namespace {
 
 // The gradient that reached `y`, or zeros of its shape when nothing downstream used it.
 Tensor upstream_or_zero(vk::Recorder& rec, const Tape& tape, const Tensor& y) {
-  if (const Tensor* g = tape.find_grad(y)) return *g;
+  if (Tensor g = upstream_if_any(tape, y); g.defined()) return g;
   Tensor z = Tensor::empty(y.context(), y.shape(), DType::f32, y.name() + ".zero_grad");
   ops::fill(rec, z, 0.0f);
   return z;

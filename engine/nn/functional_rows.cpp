@@ -43,7 +43,7 @@ Tensor gather_rows(vk::Recorder& rec, Tape* tape, const Tensor& src, const Tenso
   const Tensor y = ops::gather_rows(rec, src, rows);
   if (!tape || !tape->requires_grad(src)) return y;
   tape->record("gather_rows", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "gather_rows").reshape(y.shape());
+    const Tensor dy = upstream(t, y, "gather_rows");
     ops::gather_rows_backward(r, dy, rows, target_of(r, t, src));
   });
   return y;
@@ -64,7 +64,7 @@ Tensor concat_rows(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tensor&
   const bool wa = tape->requires_grad(a), wb = tape->requires_grad(b);
   if (!wa && !wb) return y;
   tape->record("concat_rows", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "concat_rows").reshape(y.shape());
+    const Tensor dy = upstream(t, y, "concat_rows");
     // Targets taken in order: for a == b the second one accumulates onto the first.
     const ops::GradOut ga = wa ? target_of(r, t, a) : ops::GradOut{};
     const ops::GradOut gb = wb ? target_of(r, t, b) : ops::GradOut{};
@@ -91,7 +91,7 @@ Tensor matmul_nt(vk::Recorder& rec, Tape* tape, const Tensor& a, const Tensor& b
   const bool wa = tape->requires_grad(a), wb = tape->requires_grad(b);
   if (!wa && !wb) return y;
   tape->record("matmul_nt", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "matmul_nt").reshape(y.shape());
+    const Tensor dy = upstream(t, y, "matmul_nt");
     if (empty) {  // the gradients are zero (or empty): only make sure they exist
       if (wa) t.grad(r, a);
       if (wb) t.grad(r, b);

@@ -91,7 +91,7 @@ Tensor group_norm_act(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tens
              wants_r = residual.defined() && tape->requires_grad(residual);
   if (!wants_x && !wants_p && !wants_r) return y;
   tape->record("group_norm_act", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor& dy = upstream(t, y, "group_norm_act");
+    const Tensor dy = upstream(t, y, "group_norm_act");
     // dz = dy · [y > 0] (y > 0 exactly where the pre-ReLU sum is), the gradient of norm(x) + residual.
     Tensor dz = dy;
     if (relu) {

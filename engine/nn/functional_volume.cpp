@@ -14,7 +14,7 @@ Tensor level_input(vk::Recorder& rec, Tape* tape, const Tensor& parent, const op
   const bool wants_mean = tape->requires_grad(bp.mean), wants_std = tape->requires_grad(bp.std);
   if (!wants_parent && !wants_mean && !wants_std) return y;
   tape->record("level_input", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor& dy = upstream(t, y, "level_input");
+    const Tensor dy = upstream(t, y, "level_input");
     // Gradients nobody wants go to scratch (level_input_backward writes all three).
     const auto target = [&](bool wanted, const Tensor& x) -> ops::GradOut {
       if (wanted) return target_of(r, t, x);

@@ -23,7 +23,7 @@ Tensor norm(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& residu
              wg = tape->requires_grad(gamma), wb = tape->requires_grad(beta);
   if (!wx && !wr && !wg && !wb) return y;
   tape->record(has_res ? "add_layer_norm" : "layer_norm", {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "layer_norm").reshape(y.shape());
+    const Tensor dy = upstream(t, y, "layer_norm");
     ops::LayerNormGrads g;
     if (wg) g.dgamma = target_of(r, t, gamma);
     if (wb && !ops::same_elements(gamma, beta)) g.dbeta = target_of(r, t, beta);

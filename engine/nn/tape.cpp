@@ -42,7 +42,7 @@ void Tape::record(std::string op, std::vector<Tensor> outputs, Backward backward
   entries_.push_back(std::move(e));
 }
 
-Tape::GradTarget Tape::grad_target(vk::Recorder& rec, const Tensor& t) {
+ops::GradOut Tape::grad_target(vk::Recorder& rec, const Tensor& t) {
   (void)rec;
   const Key k = key(t);
   auto it = grads_.find(k);
@@ -53,7 +53,7 @@ Tape::GradTarget Tape::grad_target(vk::Recorder& rec, const Tensor& t) {
 }
 
 Tensor Tape::grad(vk::Recorder& rec, const Tensor& t) {
-  GradTarget g = grad_target(rec, t);
+  const ops::GradOut g = grad_target(rec, t);
   if (!g.accumulate) ops::fill(rec, g.tensor, 0.0f);
   return g.tensor;
 }
@@ -69,7 +69,7 @@ void Tape::backward(vk::Recorder& rec, const Tensor& root) {
     throw Error("tape: backward() needs a one-element f32 root, got '" + root.name() + "' (" +
                 shape_string(root.shape()) + ")");
   replayed_ = true;
-  GradTarget seed = grad_target(rec, root);
+  const ops::GradOut seed = grad_target(rec, root);
   if (seed.accumulate) throw Error("tape: the root '" + root.name() + "' already has a gradient");
   ops::fill(rec, seed.tensor, 1.0f);
   for (auto it = entries_.rbegin(); it != entries_.rend(); ++it) {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "engine/nn/parameter.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::nn {
@@ -51,14 +52,11 @@ class Tape {
   Tensor grad(vk::Recorder& rec, const Tensor& t);
   // For ops that can either overwrite or accumulate (GEMM's beta, a shader's accumulate flag): on
   // first use the tensor is allocated but not filled, and accumulate is false; the op must then write
-  // every element.
-  struct GradTarget {
-    Tensor tensor;
-    bool accumulate;
-  };
-  GradTarget grad_target(vk::Recorder& rec, const Tensor& t);
+  // every element. The tensor has t's shape (a reshape of t shares the elements but gets its own shape).
+  ops::GradOut grad_target(vk::Recorder& rec, const Tensor& t);
   // The gradient accumulated so far for t, or nullptr (an op's output that nothing downstream used).
-  // Valid until clear().
+  // Valid until clear(). Its shape is that of whichever view of t first received a gradient; backward
+  // closures use nn::upstream (tape_grads.h), which gives it in t's own shape.
   const Tensor* find_grad(const Tensor& t) const;
 
   // Seeds d(root)/d(root) = 1 for a one-element `root` and replays the recorded backwards in reverse.

@@ -7,14 +7,19 @@
 namespace uniplane::nn {
 
 ops::GradOut target_of(vk::Recorder& rec, Tape& tape, const Tensor& t) {
-  Tape::GradTarget g = tape.grad_target(rec, t);
-  return {g.tensor, g.accumulate};
+  return tape.grad_target(rec, t);
 }
 
-const Tensor& upstream(const Tape& tape, const Tensor& y, const char* op) {
+Tensor upstream(const Tape& tape, const Tensor& y, const char* op) {
+  Tensor g = upstream_if_any(tape, y);
+  if (!g.defined())
+    throw Error(std::string("tape: ") + op + " backward ran without a gradient for its output");
+  return g;
+}
+
+Tensor upstream_if_any(const Tape& tape, const Tensor& y) {
   const Tensor* g = tape.find_grad(y);
-  if (!g) throw Error(std::string("tape: ") + op + " backward ran without a gradient for its output");
-  return *g;
+  return g ? g->reshape(y.shape()) : Tensor();
 }
 
 }  // namespace uniplane::nn

@@ -16,8 +16,8 @@
 //
 // Deterministic: per-channel statistics are fixed chunks of >= 64 rows (a chunk's mean and its sum of
 // squared deviations, from sums shifted by the chunk's first row) combined in order by the finalisation
-// (Chan et al.'s formula), never E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the forward's output that the
-// backward reuses.
+// (Chan et al.'s formula), never E[x^2] - E[x]^2. stats (2C: mean, then rstd) is the forward's output that
+// the backward reuses.
 //
 // Fused activation: BatchNormParams::activation is applied to the normalised values in the same pass
 // (conv -> BN -> ReLU is one write of the activation), and the backward masks dy by the activation's
@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "engine/ops/activation.h"
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

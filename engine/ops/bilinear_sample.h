@@ -23,7 +23,7 @@
 
 #include <cstdint>
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 #include "engine/vk/caps.h"
 

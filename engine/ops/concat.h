@@ -6,7 +6,7 @@
 // tensors viewed as one row each, so no view needs a descriptor-aligned offset.
 #pragma once
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "engine/ops/gemm.h"
+#include "engine/ops/linear.h"
 #include "engine/ops/op_util.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline_cache.h"

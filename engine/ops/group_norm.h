@@ -7,7 +7,7 @@
 // Chan et al.'s formula (no sum of squares cancellation).
 #pragma once
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

@@ -15,7 +15,7 @@
 // added).
 #pragma once
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

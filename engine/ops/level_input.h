@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "engine/ops/backproject.h"
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "engine/ops/activation.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {
@@ -12,13 +13,6 @@ namespace uniplane::ops {
 void linear_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, const Tensor& bias,
                     Activation act,
                     const Tensor& y);  // bias may be undefined
-
-// Where a gradient goes: `accumulate` adds to the tensor's contents, otherwise they are overwritten.
-// An undefined tensor means that gradient is not wanted.
-struct GradOut {
-  Tensor tensor;
-  bool accumulate = false;
-};
 
 struct LinearGrads {
   GradOut dx, dweight, dbias;

@@ -23,7 +23,7 @@
 #include <array>
 #include <cstdint>
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/ops/sparse_voxels.h"
 #include "engine/ops/volume.h"
 #include "engine/tensor.h"

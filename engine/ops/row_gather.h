@@ -8,7 +8,7 @@
 // duplicates the sum is undefined. Rows outside [0, N) are skipped.
 #pragma once
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/ops/basic.h"
+#include "engine/ops/linear.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/rows.h"
 #include "engine/vk/context.h"

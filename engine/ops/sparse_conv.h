@@ -21,7 +21,7 @@
 #include <string>
 
 #include "engine/ops/activation.h"
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

@@ -8,7 +8,7 @@
 // the back-projection (engine/ops/backproject.h) has its own fused sampling.
 #pragma once
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

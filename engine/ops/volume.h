@@ -13,7 +13,7 @@
 #include <array>
 #include <cstdint>
 
-#include "engine/ops/linear.h"
+#include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
 
 namespace uniplane::ops {

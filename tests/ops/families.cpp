@@ -1,0 +1,10 @@
+#include "tests/ops/families.h"
+
+namespace uniplane::test {
+
+std::vector<OpFamily> op_families() {
+  return {elementwise_family(), layer_norm_family(), positional_encoding_family(), reduce_family(),
+          softmax_family()};
+}
+
+}  // namespace uniplane::test

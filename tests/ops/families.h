@@ -1,0 +1,19 @@
+// The op families declared to the op harness (tests/support/op_harness.h), one declaration file each in
+// tests/ops/. A new family adds its file and one line to op_families().
+#pragma once
+
+#include <vector>
+
+#include "tests/support/op_harness.h"
+
+namespace uniplane::test {
+
+OpFamily elementwise_family();          // tests/ops/elementwise.cpp
+OpFamily layer_norm_family();           // tests/ops/layer_norm.cpp
+OpFamily positional_encoding_family();  // tests/ops/positional_encoding.cpp
+OpFamily reduce_family();               // tests/ops/reduce.cpp
+OpFamily softmax_family();              // tests/ops/softmax.cpp
+
+std::vector<OpFamily> op_families();
+
+}  // namespace uniplane::test
