@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     co.device = o.device;
     vk::Context ctx(co);
     bool found = o.family.empty();
-    std::printf("%-20s %-22s %9s %8s %8s %9s %8s %8s\n", "family", "case", "fwd ms", "GFLOP/s", "GB/s",
+    std::printf("%-20s %-30s %9s %8s %8s %9s %8s %8s\n", "family", "case", "fwd ms", "GFLOP/s", "GB/s",
                 "bwd ms", "GFLOP/s", "GB/s");
     for (const test::OpFamily& f : test::op_families()) {
       if (!o.family.empty() && f.name != o.family) continue;
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       for (const test::OpCase& c : f.bench_cases()) {
         if (c.supported && !c.supported(ctx)) continue;
         const BenchRow r = bench_case(ctx, c, o.repeats);
-        std::printf("%-20s %-22s %9.3f %s %s", f.name.c_str(), c.name.c_str(), r.forward_ms,
+        std::printf("%-20s %-30s %9.3f %s %s", f.name.c_str(), c.name.c_str(), r.forward_ms,
                     rate(c.flops, r.forward_ms).c_str(), rate(c.bytes, r.forward_ms).c_str());
         if (r.backward_ms > 0)
           std::printf(" %9.3f %s %s", r.backward_ms, rate(c.backward_flops, r.backward_ms).c_str(),

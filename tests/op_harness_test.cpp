@@ -1,10 +1,11 @@
 // The tests the op harness generates from the families' declarations (tests/ops/families.cpp), one test
-// per family and check (each ctest entry is a process with its own device, so cases are not entries of
-// their own): every case's forward against the double reference and the FLOPs and bytes its dispatches
-// declare; every case with a backward, the gradients of each differentiated input against central
-// differences of the reference (tests/support/op_harness.h). The harness's own test: each check fails on
-// a case whose op is deliberately wrong (a gradient with another derivative, one scaled by 1 + 1e-3, one
-// recorded on the tape with a wrong closure or not at all; a forward off by 1e-4; a miscounted cost).
+// per family (each ctest entry is a process with its own device and its own shader compiles, so neither
+// cases nor checks are entries of their own): every case's forward against the double reference, every
+// case with a backward the gradients of each differentiated input against central differences of the
+// reference, and the FLOPs and bytes the dispatches of both declare (tests/support/op_harness.h). The
+// harness's own test: each check fails on a case whose op is deliberately wrong (a gradient with another
+// derivative, one scaled by 1 + 1e-3, one recorded on the tape with a wrong closure or not at all; a
+// forward off by 1e-4; a miscounted cost).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,14 +23,9 @@
 namespace uniplane {
 namespace {
 
-// The families' names; with_backward: only those with a case that declares a backward.
-std::vector<std::string> family_names(bool with_backward) {
+std::vector<std::string> family_names() {
   std::vector<std::string> out;
-  for (const test::OpFamily& f : test::op_families()) {
-    bool any = !with_backward;
-    for (const test::OpCase& c : f.test_cases()) any = any || c.backward_via != test::OpCase::Backward::none;
-    if (any) out.push_back(f.name);
-  }
+  for (const test::OpFamily& f : test::op_families()) out.push_back(f.name);
   return out;
 }
 
@@ -39,42 +35,28 @@ test::OpFamily family(const std::string& name) {
   throw std::logic_error("no op family " + name);
 }
 
-class OpFamilyTest : public test::VkTest, public ::testing::WithParamInterface<std::string> {
- protected:
-  // Runs `check` on every case the device supports; returns how many ran.
-  template <typename Check>
-  int for_each_case(bool backward_only, Check check) {
-    int ran = 0;
-    for (const test::OpCase& c : family(GetParam()).test_cases()) {
-      if (backward_only && c.backward_via == test::OpCase::Backward::none) continue;
-      if (c.supported && !c.supported(ctx())) continue;
-      SCOPED_TRACE(GetParam() + " " + c.name);
-      check(c);
-      ++ran;
-    }
-    return ran;
-  }
-};
-
-TEST_P(OpFamilyTest, ForwardMatchesReference) {
-  EXPECT_GT(for_each_case(false, [&](const test::OpCase& c) { EXPECT_TRUE(test::check_forward(ctx(), c)); }),
-            0);
-}
-
-class OpFamilyGradients : public OpFamilyTest {};
-
-TEST_P(OpFamilyGradients, MatchCentralDifferences) {
-  EXPECT_GT(for_each_case(true, [&](const test::OpCase& c) { EXPECT_TRUE(test::check_gradients(ctx(), c)); }),
-            0);
-}
-
-TEST_P(OpFamilyTest, DeclaresFlopsAndBytes) {
+std::unique_ptr<vk::Context> profiled_context() {
   vk::ContextOptions o;
   o.profile = true;
-  const std::unique_ptr<vk::Context> profiled = test::TestDevice::get().make_context(o);
-  EXPECT_GT(for_each_case(
-                false, [&](const test::OpCase& c) { EXPECT_TRUE(test::check_declared_cost(*profiled, c)); }),
-            0);
+  return test::TestDevice::get().make_context(o);
+}
+
+class OpFamilyTest : public test::VkTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(OpFamilyTest, MatchesReferenceAndCentralDifferences) {
+  const std::unique_ptr<vk::Context> ctx = profiled_context();
+  int forwards = 0, backwards = 0;
+  for (const test::OpCase& c : family(GetParam()).test_cases()) {
+    if (c.supported && !c.supported(*ctx)) continue;
+    SCOPED_TRACE(GetParam() + " " + c.name);
+    EXPECT_TRUE(test::check_forward(*ctx, c));
+    ++forwards;
+    if (c.backward_via == test::OpCase::Backward::none) continue;
+    EXPECT_TRUE(test::check_gradients(*ctx, c));
+    ++backwards;
+  }
+  EXPECT_GT(forwards, 0);
+  RecordProperty("backward_cases", backwards);
 }
 
 // y = tanh(x) on 37 elements in [-3, 3], with the correct explicit backward and the tolerances of the
@@ -132,13 +114,13 @@ test::OpCase tape_tanh_case(ops::Activation act, float scale, bool record) {
 
 class OpHarnessSelfTest : public test::VkTest {};
 
-TEST_F(OpHarnessSelfTest, PassesTheCorrectOp) {
-  EXPECT_TRUE(test::check_forward(ctx(), tanh_case()));
-  EXPECT_TRUE(test::check_gradients(ctx(), tanh_case()));
-  EXPECT_TRUE(test::check_gradients(ctx(), tape_tanh_case(ops::Activation::tanh, 1.0f, true)));
-}
+// One test, not one per check: each test is a process of its own under ctest.
+TEST_F(OpHarnessSelfTest, PassesTheRightOpAndCatchesWrongOnes) {
+  const std::unique_ptr<vk::Context> ctx = profiled_context();
+  EXPECT_TRUE(test::check_forward(*ctx, tanh_case()));
+  EXPECT_TRUE(test::check_gradients(*ctx, tanh_case()));
+  EXPECT_TRUE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::tanh, 1.0f, true)));
 
-TEST_F(OpHarnessSelfTest, CatchesAWrongGradient) {
   test::OpCase other = tanh_case();  // sigmoid's derivative in place of tanh's
   other.backward = [](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>&,
                       const Tensor& dy) {
@@ -146,7 +128,7 @@ TEST_F(OpHarnessSelfTest, CatchesAWrongGradient) {
     ops::activation_backward(rec, ops::Activation::sigmoid, x[0], dy, dx);
     return std::vector<Tensor>{dx};
   };
-  EXPECT_FALSE(test::check_gradients(ctx(), other));
+  EXPECT_FALSE(test::check_gradients(*ctx, other));
   test::OpCase scaled = tanh_case();  // right direction, 0.1% too large
   const auto right = scaled.backward;
   scaled.backward = [right](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>& y,
@@ -155,54 +137,49 @@ TEST_F(OpHarnessSelfTest, CatchesAWrongGradient) {
     ops::scale_shift(rec, dx[0], dx[0], 1.001f, 0.0f);
     return dx;
   };
-  EXPECT_FALSE(test::check_gradients(ctx(), scaled));
+  scaled.backward_flops += 2 * 37;  // the scaling's own cost, so that only the gradient is wrong
+  scaled.backward_bytes += 8 * 37;
+  EXPECT_FALSE(test::check_gradients(*ctx, scaled));
   test::OpCase none = tanh_case();  // a backward that gives no gradient
   none.backward = [](vk::Recorder&, const std::vector<Tensor>&, const std::vector<Tensor>&, const Tensor&) {
     return std::vector<Tensor>{Tensor()};
   };
-  EXPECT_FALSE(test::check_gradients(ctx(), none));
-  EXPECT_FALSE(test::check_gradients(ctx(), tape_tanh_case(ops::Activation::sigmoid, 1.0f, true)));
-  EXPECT_FALSE(test::check_gradients(ctx(), tape_tanh_case(ops::Activation::tanh, 1.001f, true)));
-  EXPECT_FALSE(test::check_gradients(ctx(), tape_tanh_case(ops::Activation::tanh, 1.0f, false)));
-}
+  none.backward_flops = none.backward_bytes = 0;
+  EXPECT_FALSE(test::check_gradients(*ctx, none));
+  EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::sigmoid, 1.0f, true)));
+  EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::tanh, 1.001f, true)));
+  EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::tanh, 1.0f, false)));
 
-TEST_F(OpHarnessSelfTest, CatchesAWrongForward) {
   test::OpCase off = tanh_case();  // the reference 1e-4 relative away from the op
-  const auto right = off.reference;
-  off.reference = [right](const test::HostInputs& x) {
-    auto y = right(x);
+  const auto right_ref = off.reference;
+  off.reference = [right_ref](const test::HostInputs& x) {
+    auto y = right_ref(x);
     for (double& v : y[0]) v *= 1 + 1e-4;
     return y;
   };
-  EXPECT_FALSE(test::check_forward(ctx(), off));
+  EXPECT_FALSE(test::check_forward(*ctx, off));
   test::OpCase one = tanh_case();  // one element wrong
-  one.reference = [right](const test::HostInputs& x) {
-    auto y = right(x);
+  one.reference = [right_ref](const test::HostInputs& x) {
+    auto y = right_ref(x);
     y[0][36] += 1e-4;
     return y;
   };
-  EXPECT_FALSE(test::check_forward(ctx(), one));
-}
-
-TEST_F(OpHarnessSelfTest, CatchesAMiscountedCost) {
-  vk::ContextOptions o;
-  o.profile = true;
-  const std::unique_ptr<vk::Context> profiled = test::TestDevice::get().make_context(o);
-  EXPECT_TRUE(test::check_declared_cost(*profiled, tanh_case()));
+  EXPECT_FALSE(test::check_forward(*ctx, one));
   test::OpCase flops = tanh_case();
   flops.flops += 1;
-  EXPECT_FALSE(test::check_declared_cost(*profiled, flops));
+  EXPECT_FALSE(test::check_forward(*ctx, flops));
+  EXPECT_TRUE(test::check_gradients(*ctx, flops));  // the backward's cost is still right
   test::OpCase bytes = tanh_case();
   bytes.backward_bytes -= 4;
-  EXPECT_FALSE(test::check_declared_cost(*profiled, bytes));
+  EXPECT_TRUE(test::check_forward(*ctx, bytes));
+  EXPECT_FALSE(test::check_gradients(*ctx, bytes));
 }
 
 std::string param_name(const ::testing::TestParamInfo<std::string>& info) {
   return info.param;
 }
 
-INSTANTIATE_TEST_SUITE_P(Ops, OpFamilyTest, ::testing::ValuesIn(family_names(false)), param_name);
-INSTANTIATE_TEST_SUITE_P(Ops, OpFamilyGradients, ::testing::ValuesIn(family_names(true)), param_name);
+INSTANTIATE_TEST_SUITE_P(Ops, OpFamilyTest, ::testing::ValuesIn(family_names()), param_name);
 
 }  // namespace
 }  // namespace uniplane

@@ -52,7 +52,7 @@ std::vector<OpCase> test_cases() {
 }
 
 std::vector<OpCase> bench_cases() {
-  return {encoding_case(65536, 64, 10000.0f, 1), encoding_case(65536, 256, 10000.0f, 2)};
+  return {encoding_case(65536, 96, 10000.0f, 1), encoding_case(65536, 384, 10000.0f, 2)};
 }
 
 }  // namespace

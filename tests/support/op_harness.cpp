@@ -76,6 +76,18 @@ bool same_cost(double got, double want) {
   return std::abs(got - want) <= 1e-9 * std::max(1.0, std::abs(want));
 }
 
+// With a profiler on ctx: the FLOPs and bytes its recorded dispatches declare against the case's.
+::testing::AssertionResult declared_cost_matches(vk::Context& ctx, double flops, double bytes,
+                                                 const char* what) {
+  const vk::Profiler* p = ctx.profiler();
+  if (!p) return ::testing::AssertionSuccess();
+  const double f = sum_declared(*p, &vk::ProfiledDispatch::flops),
+               b = sum_declared(*p, &vk::ProfiledDispatch::bytes);
+  if (same_cost(f, flops) && same_cost(b, bytes)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << what << " dispatches declare " << f << " FLOPs and " << b
+                                       << " bytes; the case declares " << flops << " and " << bytes;
+}
+
 }  // namespace
 
 std::vector<Tensor> upload_inputs(vk::Context& ctx, const OpCase& c,
@@ -105,9 +117,14 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
 ::testing::AssertionResult check_forward(vk::Context& ctx, const OpCase& c) {
   const auto values = draw_inputs(c);
   const std::vector<Tensor> x = upload_inputs(ctx, c, values);
-  vk::Recorder rec(ctx);
-  const std::vector<Tensor> y = c.forward(rec, nullptr, x);
-  rec.submit_and_wait();
+  if (ctx.profiler()) ctx.profiler()->clear();
+  std::vector<Tensor> y;
+  {
+    vk::Recorder rec(ctx);
+    y = c.forward(rec, nullptr, x);
+    rec.submit_and_wait();
+  }
+  if (auto r = declared_cost_matches(ctx, c.flops, c.bytes, "forward"); !r) return r;
   const HostInputs host = widen_all(values);
   const auto want = c.reference(host);
   if (want.size() != y.size())
@@ -144,10 +161,16 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
       tape.backward(rec, Tensor::empty(ctx, {1}, DType::f32, "harness.root"));
       for (size_t i = 0; i < x.size(); ++i)
         dx.push_back(c.inputs[i].differentiate ? nn::upstream_if_any(tape, x[i]) : Tensor());
+      rec.submit_and_wait();
     } else {
-      dx = c.backward(rec, x, y, dy);
+      // The backward in a submission of its own, so that a profiler sees its dispatches alone.
+      rec.submit_and_wait();
+      if (ctx.profiler()) ctx.profiler()->clear();
+      vk::Recorder brec(ctx);
+      dx = c.backward(brec, x, y, dy);
+      brec.submit_and_wait();
+      if (auto r = declared_cost_matches(ctx, c.backward_flops, c.backward_bytes, "backward"); !r) return r;
     }
-    rec.submit_and_wait();
     for (size_t i = 0; i < x.size(); ++i) {
       if (!c.inputs[i].differentiate) continue;
       if (i >= dx.size() || !dx[i].defined())
@@ -171,40 +194,6 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
     auto r = compare(got[i], fd, c.grad_tol, c.grad_tol.scale ? &scale : nullptr, &w);
     if (!r) return r << " (gradient of '" << c.inputs[i].name << "')";
   }
-  return ::testing::AssertionSuccess();
-}
-
-::testing::AssertionResult check_declared_cost(vk::Context& ctx, const OpCase& c) {
-  vk::Profiler* p = ctx.profiler();
-  if (!p) return ::testing::AssertionFailure() << "the context has no profiler";
-  const auto values = draw_inputs(c);
-  const std::vector<Tensor> x = upload_inputs(ctx, c, values);
-  p->clear();
-  std::vector<Tensor> y;
-  {
-    vk::Recorder rec(ctx);
-    y = c.forward(rec, nullptr, x);
-    rec.submit_and_wait();
-  }
-  const double f = sum_declared(*p, &vk::ProfiledDispatch::flops),
-               b = sum_declared(*p, &vk::ProfiledDispatch::bytes);
-  if (!same_cost(f, c.flops) || !same_cost(b, c.bytes))
-    return ::testing::AssertionFailure() << "forward dispatches declare " << f << " FLOPs and " << b
-                                         << " bytes; the case declares " << c.flops << " and " << c.bytes;
-  if (c.backward_via != OpCase::Backward::explicit_op) return ::testing::AssertionSuccess();
-  const Tensor dy = upstream_gradient(ctx, c, y[0]);
-  p->clear();
-  {
-    vk::Recorder rec(ctx);
-    c.backward(rec, x, y, dy);
-    rec.submit_and_wait();
-  }
-  const double bf = sum_declared(*p, &vk::ProfiledDispatch::flops),
-               bb = sum_declared(*p, &vk::ProfiledDispatch::bytes);
-  if (!same_cost(bf, c.backward_flops) || !same_cost(bb, c.backward_bytes))
-    return ::testing::AssertionFailure()
-           << "backward dispatches declare " << bf << " FLOPs and " << bb << " bytes; the case declares "
-           << c.backward_flops << " and " << c.backward_bytes;
   return ::testing::AssertionSuccess();
 }
 

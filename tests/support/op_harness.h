@@ -5,7 +5,8 @@
 //  - the gradient test: the gradient of L = sum_j w_j y_j (y the first output, w drawn in [-1, 1] from
 //    the case's seed) with respect to every differentiated input against central differences of the
 //    double reference (ref::central_difference),
-//  - the cost test: the FLOPs and bytes the dispatches report to the profiler against the declared ones,
+//  - the cost check (in both, on a profiled context): the FLOPs and bytes the dispatches report to the
+//    profiler against the declared ones,
 //  - the bench row (tests/op_bench.cpp): device ms, GFLOP/s and GB/s of the forward and the backward.
 // The families' declarations live in tests/ops/ and are listed once in tests/ops/families.cpp; the
 // generated tests are tests/op_harness_test.cpp.
@@ -87,9 +88,9 @@ std::vector<Tensor> upload_inputs(vk::Context& ctx, const OpCase& c,
 // The upstream gradient dy the checks give the first output y0: w in [-1, 1) from the case's seed.
 Tensor upstream_gradient(vk::Context& ctx, const OpCase& c, const Tensor& y0);
 
+// Each check also compares the FLOPs and bytes the dispatches declare with the case's when ctx has the
+// profiler on (the forward's; an explicit backward's).
 ::testing::AssertionResult check_forward(vk::Context& ctx, const OpCase& c);
 ::testing::AssertionResult check_gradients(vk::Context& ctx, const OpCase& c);
-// ctx must have the profiler on.
-::testing::AssertionResult check_declared_cost(vk::Context& ctx, const OpCase& c);
 
 }  // namespace uniplane::test
