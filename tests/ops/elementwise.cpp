@@ -9,8 +9,9 @@
 //  - activation backward against central differences of the double forward (h = 1e-6, samples at least
 //    0.1 from any kink, so the differences are exact to ~1e-10): atol 5e-7 |dy|, rtol 2e-6 (1 - tanh^2
 //    and s (1 - s) cancel near saturation, so the float error there is absolute, about 2 ulp of 1 from
-//    the cancellation); tanh atol 1e-6 |dy|, since Vulkan bounds tanh only through its sinh / cosh
-//    formulation and llvmpipe's is a few ulp off for 2 < |x| < 4, which the cancellation carries over.
+//    the cancellation); tanh atol 5e-7 not scaled by |dy|, since Vulkan bounds tanh only through its
+//    sinh / cosh formulation and llvmpipe's is a few ulp off for 2 < |x| < 4, which the cancellation
+//    carries over as an error of a few ulp of 1 whatever dy is.
 // relu and relu6 get an exact 0 (the kink) at element 3 of the forward. FLOPs per element as the ops
 // declare them (a transcendental counts as one; scale_shift and relu6 two; sigmoid three); bytes 8 per
 // element forward, 12 backward.
@@ -96,8 +97,8 @@ OpCase activation_case(Activation act, int64_t n, uint64_t seed) {
     ops::activation_backward(rec, act, x[0], dy, dx);
     return std::vector<Tensor>{dx};
   };
-  c.grad_tol = {act == Activation::tanh ? 1e-6 : 5e-7, 2e-6};
-  c.grad_tol.atol_times_dy = true;
+  c.grad_tol = {5e-7, 2e-6};
+  c.grad_tol.atol_times_dy = act != Activation::tanh;
   c.backward_flops = 3.0 * double(n);
   c.backward_bytes = 12.0 * double(n);
   return c;
