@@ -13,6 +13,7 @@ OpFamily layer_norm_family();           // tests/ops/layer_norm.cpp
 OpFamily positional_encoding_family();  // tests/ops/positional_encoding.cpp
 OpFamily reduce_family();               // tests/ops/reduce.cpp
 OpFamily softmax_family();              // tests/ops/softmax.cpp
+OpFamily upsample_family();             // tests/ops/upsample.cpp
 
 std::vector<OpFamily> op_families();
 
