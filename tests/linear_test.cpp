@@ -1,7 +1,8 @@
 // The linear layer (engine/ops/linear, shaders/linear/bias_act_backward) and the tape (engine/nn/tape,
-// functional, layers): forward and epilogue backward against double references on odd shapes, and the
-// tape's gradients for a whole small network (every parameter and the input) against central finite
-// differences of the double reference network.
+// functional, layers): the epilogue backward against the double reference on odd shapes, and the tape's
+// gradients for a whole small network (every parameter and the input) against central finite
+// differences of the double reference network. The forward on odd shapes and one layer's gradients
+// through the tape wrapper are op-harness cases (tests/ops/linear.cpp).
 //
 // Tolerances: forward 1e-5 + 1e-5 |y| (f32 dot products of <= 19 terms); backward and tape gradients
 // 1e-5 * max|g| + 1e-4 |g|. The finite differences use h = 1e-6 on the double network; inputs are drawn
@@ -32,24 +33,6 @@ using test::random_floats;
 using test::widen;
 
 class Linear : public test::VkTest {};
-
-TEST_F(Linear, ForwardMatchesReference) {
-  nn::Rng rng(1);
-  const int64_t rows = 37, in = 19, out = 13;
-  const auto xv = random_floats(rng, size_t(rows * in), -1, 1),
-             wv = random_floats(rng, size_t(out * in), -1, 1), bv = random_floats(rng, size_t(out), -1, 1);
-  const Tensor x = Tensor::from(ctx(), {rows, in}, xv, "x"), w = Tensor::from(ctx(), {out, in}, wv, "w"),
-               b = Tensor::from(ctx(), {out}, bv, "b");
-  for (Activation act : {Activation::none, Activation::relu, Activation::tanh, Activation::sigmoid}) {
-    SCOPED_TRACE(ops::activation_name(act));
-    const Tensor y = Tensor::empty(ctx(), {rows, out});
-    vk::Recorder rec(ctx());
-    ops::linear_forward(rec, x, w, b, act, y);
-    rec.submit_and_wait();
-    EXPECT_TRUE(ref::all_close(y.download<float>(),
-                               ref::linear(widen(xv), rows, widen(wv), widen(bv), in, out, act), 1e-5, 1e-5));
-  }
-}
 
 // dz = dy * act'(z) from y, and the column sums; every activation, overwrite and accumulate; one row
 // chunk and several (256 rows each, summed by a second pass), 4-column (cols % 4 == 0) and 1-column

@@ -3,7 +3,7 @@
 namespace uniplane::test {
 
 std::vector<OpFamily> op_families() {
-  return {elementwise_family(), layer_norm_family(), positional_encoding_family(),
+  return {elementwise_family(), layer_norm_family(), linear_family(),  positional_encoding_family(),
           reduce_family(),      softmax_family(),    upsample_family()};
 }
 
