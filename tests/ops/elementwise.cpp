@@ -99,6 +99,7 @@ OpCase activation_case(Activation act, int64_t n, uint64_t seed) {
   };
   c.grad_tol = {5e-7, 2e-6};
   c.grad_tol.atol_times_dy = act != Activation::tanh;
+  c.gradient_may_vanish = n == 1;  // one sample may sit where relu is flat
   c.backward_flops = 3.0 * double(n);
   c.backward_bytes = 12.0 * double(n);
   return c;

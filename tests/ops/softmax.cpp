@@ -61,6 +61,7 @@ OpCase softmax_case(const Shape& shape, RowKernel k, uint64_t seed, bool backwar
     return std::vector<Tensor>{dx};
   };
   c.grad_tol = {1e-9, 4e-6 + 2e-7 * std::sqrt(double(cols))};
+  c.gradient_may_vanish = cols == 1;  // y = 1 whatever x is
   c.grad_tol.scale = [rows, cols](const HostInputs& x) { return ref::softmax_rows(x[0], rows, cols); };
   c.backward_flops = 4 * n;
   c.backward_bytes = 12 * n;

@@ -124,15 +124,16 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
     y = c.forward(rec, nullptr, x);
     rec.submit_and_wait();
   }
-  if (auto r = declared_cost_matches(ctx, c.flops, c.bytes, "forward"); !r) return r;
+  if (c.check_cost)
+    if (auto r = declared_cost_matches(ctx, c.flops, c.bytes, "forward"); !r) return r;
   const HostInputs host = widen_all(values);
   const auto want = c.reference(host);
   if (want.size() != y.size())
     return ::testing::AssertionFailure() << y.size() << " outputs, reference gives " << want.size();
   const std::vector<double> scale = c.forward_tol.scale ? c.forward_tol.scale(host) : std::vector<double>();
   for (size_t k = 0; k < y.size(); ++k) {
-    auto r = compare(y[k].download<float>(), want[k], c.forward_tol,
-                     k == 0 && c.forward_tol.scale ? &scale : nullptr);
+    const Tolerance& tol = k > 0 && k <= c.output_tol.size() ? c.output_tol[k - 1] : c.forward_tol;
+    auto r = compare(y[k].download<float>(), want[k], tol, k == 0 && c.forward_tol.scale ? &scale : nullptr);
     if (!r) return r << " (output " << k << ")";
   }
   return ::testing::AssertionSuccess();
@@ -169,7 +170,8 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
       vk::Recorder brec(ctx);
       dx = c.backward(brec, x, y, dy);
       brec.submit_and_wait();
-      if (auto r = declared_cost_matches(ctx, c.backward_flops, c.backward_bytes, "backward"); !r) return r;
+      if (c.check_cost)
+        if (auto r = declared_cost_matches(ctx, c.backward_flops, c.backward_bytes, "backward"); !r) return r;
     }
     for (size_t i = 0; i < x.size(); ++i) {
       if (!c.inputs[i].differentiate) continue;
@@ -191,6 +193,11 @@ std::vector<std::vector<float>> draw_inputs(const OpCase& c) {
       for (size_t j = 0; j < y.size(); ++j) l += double(w[j]) * y[j];
       return l;
     });
+    double max_fd = 0;
+    for (double g : fd) max_fd = std::max(max_fd, std::abs(g));
+    if (!(max_fd > 0) && !c.gradient_may_vanish)
+      return ::testing::AssertionFailure() << "the gradient of '" << c.inputs[i].name
+                                           << "' is zero everywhere: the check would prove nothing";
     auto r = compare(got[i], fd, c.grad_tol, c.grad_tol.scale ? &scale : nullptr, &w);
     if (!r) return r << " (gradient of '" << c.inputs[i].name << "')";
   }

@@ -59,6 +59,7 @@ struct OpCase {
   std::function<std::vector<Tensor>(vk::Recorder&, nn::Tape*, const std::vector<Tensor>&)> forward;
   std::function<std::vector<std::vector<double>>(const HostInputs&)> reference;
   Tolerance forward_tol;
+  std::vector<Tolerance> output_tol;  // outputs 1, 2, ... where theirs differ from forward_tol
 
   enum class Backward { none, tape, explicit_op };
   Backward backward_via = Backward::none;
@@ -68,10 +69,16 @@ struct OpCase {
                                     const Tensor& dy)>
       backward;
   double fd_step = 1e-6;
+  // The check fails on an input whose central differences are zero everywhere (it would prove nothing)
+  // unless the true gradient may be zero (softmax over one column; relu of one negative sample).
+  bool gradient_may_vanish = false;
   Tolerance grad_tol;  // scale, if given, is per element of the input's gradient (all inputs alike)
 
   // What the forward's (and an explicit backward's) dispatches declare to the profiler, summed.
   double flops = 0, bytes = 0, backward_flops = 0, backward_bytes = 0;
+  // False where the dispatches' costs follow a kernel's own work split (chunk counts chosen from the
+  // device), which a declaration would only copy; the bench rows then report device time alone.
+  bool check_cost = true;
 };
 
 struct OpFamily {
