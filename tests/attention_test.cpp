@@ -1,15 +1,12 @@
-// ops::attention_forward / attention_backward (fused and unfused) and attention_mask_from_logits against
-// the double reference (tests/reference/attention.h) on fixed seeds and odd sizes: Nq not a multiple of 8,
-// Nk not a multiple of 8 or 32, heads 1/2/4, head_dim 4..64, random masks with fully blocked rows (which
-// attend every key), fully open rows, one-key rows and stray bits past Nk, forced tiny chunks so the
-// combine sees many partials; fused == unfused; bit-identical repeated fused backwards; central finite
-// differences through the tape wrapper (nn::attention); bad shapes throw.
+// ops::attention_backward (fused and unfused) and attention_mask_from_logits against the double reference
+// (tests/reference/attention.h) on fixed seeds and the odd shapes and masks of
+// tests/support/attention_cases.h; chunkings and fused == unfused; bit-identical repeated fused
+// backwards; partial gradients; bad shapes throw. The forward on every shape and kernel and the tape
+// wrapper's gradients against central differences are op-harness cases (tests/ops/attention.cpp).
 //
 // Tolerances: inputs in [-1, 1], so scores stay within a few units and every output is a convex
-// combination of values below 1: out atol 2e-5 + 1e-4 relative, lse 2e-5 + 1e-5 relative (float sums of
-// up to a few hundred terms). Gradients sum up to Nk (or Nq) products below a few units: atol 5e-5 + 2e-4
-// relative. Finite differences: the tape's float gradients of an MSE loss against central differences
-// (h = 1e-6) of the same loss on the double reference, 1e-4 * max|g| + 1e-6 absolute, 1e-3 relative.
+// combination of values below 1: out atol 2e-5 + 1e-4 relative (float sums of up to a few hundred
+// terms). Gradients sum up to Nk (or Nq) products below a few units: atol 5e-5 + 2e-4 relative.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,6 +24,7 @@
 #include "tests/reference/attention.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/losses.h"
+#include "tests/support/attention_cases.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
@@ -38,38 +36,8 @@ using test::widen;
 
 class Attention : public test::VkTest {};
 
-struct Case {
-  ref::AttentionShape s;
-  bool masked;
-  int64_t chunk_keys;  // fused kernel; 0 automatic
-};
-
-const std::vector<Case> kCases = {
-    {{7, 45, 1, 4}, true, 8},     {{7, 45, 2, 8}, false, 0},    {{7, 301, 2, 8}, true, 16},
-    {{7, 301, 4, 16}, true, 0},   {{13, 45, 4, 4}, true, 24},   {{1, 9, 1, 4}, true, 8},
-    {{9, 301, 1, 16}, false, 40}, {{17, 130, 2, 32}, true, 32}, {{5, 67, 1, 64}, true, 0},
-    {{12, 12, 4, 8}, false, 8},  // self-attention shape
-    {{3, 5, 2, 4}, true, 0},     // fewer keys than one step of 8
-    {{6, 64, 2, 4}, true, 16},   // whole mask words only
-};
-
-// ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully open, row 2 a single key,
-// and stray bits past Nk in the last word (ignored).
-std::vector<uint32_t> random_mask(nn::Rng& rng, const ref::AttentionShape& s) {
-  const int64_t words = (s.nk + 31) / 32;
-  std::vector<uint32_t> m(size_t(s.nq * words), 0u);
-  for (int64_t i = 0; i < s.nq; ++i) {
-    for (int64_t j = 0; j < 32 * words; ++j) {
-      bool on = rng.uniform(0, 1) < 0.3;
-      if (i == 0) on = false;
-      if (i == 1 % s.nq && s.nq > 1) on = true;
-      if (i == 2 && s.nq > 2) on = j == (s.nk * 2) / 3;
-      if (j >= s.nk) on = rng.uniform(0, 1) < 0.5 && i != 0;
-      if (on) m[size_t(i * words + j / 32)] |= 1u << (j % 32);
-    }
-  }
-  return m;
-}
+using Case = test::AttentionCase;
+const std::vector<Case>& kCases = test::attention_cases();
 
 struct Inputs {
   std::vector<float> q, k, v;
@@ -82,7 +50,7 @@ Inputs random_inputs(nn::Rng& rng, const Case& c) {
             random_floats(rng, size_t(c.s.nk * ch)),
             random_floats(rng, size_t(c.s.nk * ch)),
             {}};
-  if (c.masked) in.mask = random_mask(rng, c.s);
+  if (c.masked) in.mask = test::random_attention_mask(rng, c.s);
   return in;
 }
 
@@ -114,31 +82,6 @@ std::string name_of(const Case& c) {
 
 const ops::AttentionKernel kKernels[] = {ops::AttentionKernel::fused, ops::AttentionKernel::unfused};
 
-TEST_F(Attention, ForwardMatchesReference) {
-  nn::Rng rng(21);
-  for (const Case& c : kCases) {
-    SCOPED_TRACE(name_of(c));
-    const Inputs in = random_inputs(rng, c);
-    const Device d = upload(ctx(), c, in);
-    const double scale = 1.0 / std::sqrt(double(c.s.d));
-    std::vector<double> want_lse;
-    const auto want = ref::attention(c.s, widen(in.q), widen(in.k), widen(in.v), in.mask, scale, &want_lse);
-    std::vector<std::vector<float>> outs;
-    for (const auto kernel : kKernels) {
-      SCOPED_TRACE(kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
-      const Tensor out = Tensor::empty(ctx(), {c.s.nq, c.s.heads * c.s.d}, DType::f32, "out");
-      const Tensor lse = Tensor::empty(ctx(), {c.s.heads, c.s.nq}, DType::f32, "lse");
-      vk::Recorder rec(ctx());
-      ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, options_of(c, kernel));
-      rec.submit_and_wait();
-      outs.push_back(out.download<float>());
-      EXPECT_TRUE(ref::all_close(outs.back(), want, 2e-5, 1e-4));
-      EXPECT_TRUE(ref::all_close(lse.download<float>(), want_lse, 2e-5, 1e-5));
-    }
-    EXPECT_TRUE(ref::all_close(outs[0], widen(outs[1]), 2e-5, 1e-4)) << "fused vs unfused";
-  }
-}
-
 TEST_F(Attention, ChunkingsAgree) {
   const Case base{{11, 301, 2, 8}, true, 0};
   nn::Rng rng(22);
@@ -160,6 +103,14 @@ TEST_F(Attention, ChunkingsAgree) {
     else
       EXPECT_TRUE(ref::all_close(got, widen(first), 1e-6, 1e-5));
   }
+  // The unfused kernel computes the same attention.
+  const Tensor out = Tensor::empty(ctx(), {11, 16}, DType::f32, "out");
+  const Tensor lse = Tensor::empty(ctx(), {2, 11}, DType::f32, "lse");
+  vk::Recorder rec(ctx());
+  ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse,
+                         options_of(base, ops::AttentionKernel::unfused));
+  rec.submit_and_wait();
+  EXPECT_TRUE(ref::all_close(out.download<float>(), widen(first), 2e-5, 1e-4)) << "fused vs unfused";
   EXPECT_EQ(ops::attention_chunking(ctx(), 11, 301, options_of({{11, 301, 2, 8}, true, 8}, {})).chunks, 38);
 }
 
@@ -238,47 +189,6 @@ TEST_F(Attention, PartialGradientsOnly) {
     rec.submit_and_wait();
     EXPECT_TRUE(ref::all_close(dk.download<float>(), want.dk, 5e-5, 2e-4));
     EXPECT_TRUE(ref::all_close(dv.download<float>(), want.dv, 5e-5, 2e-4));
-  }
-}
-
-TEST_F(Attention, TapeGradientsMatchFiniteDifferences) {
-  for (const auto kernel : kKernels) {
-    SCOPED_TRACE(kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
-    const Case c{{5, 19, 2, 4}, true, 8};
-    const int64_t ch = 8;
-    nn::Rng rng(25);
-    const Inputs in = random_inputs(rng, c);
-    const Device d = upload(ctx(), c, in);
-    const auto tv = random_floats(rng, size_t(c.s.nq * ch));
-    const Tensor target = Tensor::from(ctx(), {c.s.nq, ch}, tv, "target");
-    nn::Tape tape(ctx());
-    tape.track(d.q);
-    tape.track(d.k);
-    tape.track(d.v);
-    vk::Recorder rec(ctx());
-    const Tensor out = nn::attention(rec, &tape, d.q, d.k, d.v, d.mask, options_of(c, kernel));
-    const Tensor loss = nn::mse_loss(rec, &tape, out, target);
-    tape.backward(rec, loss);
-    rec.submit_and_wait();
-    auto qd = widen(in.q), kd = widen(in.k), vd = widen(in.v);
-    const auto td = widen(tv);
-    const double scale = 0.5;
-    const auto ref_loss = [&] { return ref::mse(ref::attention(c.s, qd, kd, vd, in.mask, scale), td); };
-    EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-6 * std::max(1.0, ref_loss()));
-    for (const auto& [t, x] : {std::pair{&d.q, &qd}, std::pair{&d.k, &kd}, std::pair{&d.v, &vd}}) {
-      SCOPED_TRACE(t->name());
-      const Tensor* grad = tape.find_grad(*t);
-      ASSERT_NE(grad, nullptr);
-      const auto want = ref::central_difference(*x, 1e-6, [&](const std::vector<double>& xp) {
-        const std::vector<double> keep = *x;
-        *x = xp;
-        const double l = ref_loss();
-        *x = keep;
-        return l;
-      });
-      EXPECT_GT(test::max_abs(want), 1e-3);  // the check is not vacuous
-      EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-4 * test::max_abs(want) + 1e-6, 1e-3));
-    }
   }
 }
 
