@@ -1,14 +1,12 @@
-// ops::bilinear_sample and its backward against the double references (tests/reference/bilinear_sample.h)
-// on fixed seeds and odd sizes, both paddings, points inside, on the borders, outside, exactly on pixel
-// centres and NaN; overwrite and accumulate; bit-identical repeated backwards; empty P; central finite
-// differences of both gradients through the tape wrapper (nn::bilinear_sample).
+// ops::bilinear_sample's backward against the double references (tests/reference/bilinear_sample.h) on
+// fixed seeds and the shapes and points of tests/support/bilinear_cases.h, overwrite and accumulate,
+// bit-identical repeated backwards; pixel centres; empty P; a crowded cell at the loop limit; bad shapes.
+// The forward on every shape and the tape wrapper's gradients against central differences are op-harness
+// cases (tests/ops/bilinear_sample.cpp).
 //
 // Tolerances: the forward sums 4 products of weights and values below 1 in float: atol 1e-6. The image
 // gradient sums up to a few dozen weighted upstream values below 1 in float: atol 1e-5. The point gradient
-// sums C products of differences below 2: atol 2e-5 + 1e-5 relative. Finite differences: the MSE of the
-// samples against a target, the tape's float gradients (image and points) against central differences
-// (h = 1e-6) of the same loss built from the double reference, points at least 0.1 from integer
-// coordinates (the kernel's kinks): 1e-5 · max|g| + 1e-6 absolute, 1e-4 relative.
+// sums C products of differences below 2: atol 2e-5 + 1e-5 relative.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,6 +24,7 @@
 #include "tests/reference/bilinear_sample.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/losses.h"
+#include "tests/support/bilinear_cases.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
@@ -37,75 +36,11 @@ using test::widen;
 
 class BilinearSample : public test::VkTest {};
 
-// Points of image size w x h: random inside, random outside (up to 2 pixels beyond), exactly on pixel
-// centres, on the four borders, on the corners, and one NaN.
-std::vector<float> mixed_points(nn::Rng& rng, int64_t n, int64_t p, int64_t h, int64_t w) {
-  std::vector<float> v(size_t(2 * n * p));
-  for (int64_t e = 0; e < n * p; ++e) {
-    float x = 0, y = 0;
-    const double W1 = double(w - 1), H1 = double(h - 1);
-    switch (e % 8) {
-      case 0:
-      case 1:
-        x = float(rng.uniform(0, W1)), y = float(rng.uniform(0, H1));
-        break;
-      case 2:
-        x = float(rng.uniform(-2, W1 + 2)), y = float(rng.uniform(-2, H1 + 2));
-        break;
-      case 3:
-        x = float(std::floor(rng.uniform(0, double(w)))), y = float(std::floor(rng.uniform(0, double(h))));
-        break;
-      case 4:
-        x = float(rng.uniform(0, W1)), y = (e / 8) % 2 ? float(H1) : 0.0f;
-        break;
-      case 5:
-        x = (e / 8) % 2 ? float(W1) : 0.0f, y = float(rng.uniform(0, H1));
-        break;
-      case 6:
-        x = (e / 8) % 2 ? float(W1) : float(rng.uniform(-1.5, -0.5)), y = float(rng.uniform(H1, H1 + 1.5));
-        break;
-      default:
-        x = e == 7 ? std::numeric_limits<float>::quiet_NaN() : float(rng.uniform(-1, 0)),
-        y = float(rng.uniform(0, H1));
-    }
-    v[size_t(2 * e)] = x;
-    v[size_t(2 * e + 1)] = y;
-  }
-  return v;
-}
-
-const std::vector<ref::BilinearShape> kShapes = {{1, 1, 1, 1, 9, false},
-                                                 {2, 5, 7, 3, 37, false},
-                                                 {3, 7, 4, 8, 29, true},
-                                                 {1, 9, 11, 5, 61, true},
-                                                 {2, 3, 6, 4, 41, false},
-                                                 {1, 2, 3, 13, 17, true},
-                                                 // more quads than one invocation's group of 8
-                                                 {1, 3, 4, 37, 11, false},
-                                                 {1, 4, 3, 36, 9, true}};
+using test::mixed_points;
+const std::vector<ref::BilinearShape>& kShapes = test::bilinear_shapes();
 
 ops::BilinearSampleOptions options_of(const ref::BilinearShape& s) {
   return {s.border ? ops::SamplePadding::border : ops::SamplePadding::zeros};
-}
-
-TEST_F(BilinearSample, ForwardMatchesReference) {
-  nn::Rng rng(5);
-  for (const auto& s : kShapes) {
-    SCOPED_TRACE(::testing::Message() << s.n << "x" << s.h << "x" << s.w << "x" << s.c << " P" << s.p
-                                      << (s.border ? " border" : " zeros"));
-    const auto iv = random_floats(rng, size_t(s.n * s.h * s.w * s.c));
-    const auto pv = mixed_points(rng, s.n, s.p, s.h, s.w);
-    const Tensor image = Tensor::from(ctx(), {s.n, s.h, s.w, s.c}, iv, "image");
-    const Tensor points = Tensor::from(ctx(), {s.n, s.p, 2}, pv, "points");
-    const Tensor out = Tensor::empty(ctx(), {s.n, s.p, s.c}, DType::f32, "out");
-    const Tensor valid = Tensor::empty(ctx(), {s.n, s.p}, DType::f32, "valid");
-    vk::Recorder rec(ctx());
-    ops::bilinear_sample(rec, image, points, out, valid, options_of(s));
-    rec.submit_and_wait();
-    EXPECT_TRUE(
-        ref::all_close(out.download<float>(), ref::bilinear_sample(s, widen(iv), widen(pv)), 1e-6, 0));
-    EXPECT_TRUE(ref::all_close(valid.download<float>(), ref::bilinear_valid(s, widen(pv)), 0, 0));
-  }
 }
 
 TEST_F(BilinearSample, PixelCentresReadTheTexel) {
@@ -179,60 +114,6 @@ TEST_F(BilinearSample, EmptyPointsGiveZeroImageGradient) {
   ops::bilinear_sample_backward(rec, image, points, out, {{di, false}, {}});
   rec.submit_and_wait();
   EXPECT_EQ(di.download<float>(), std::vector<float>(90, 0.0f));
-}
-
-TEST_F(BilinearSample, TapeGradientsMatchFiniteDifferences) {
-  for (const bool border : {false, true}) {
-    SCOPED_TRACE(border ? "border" : "zeros");
-    const ref::BilinearShape s{2, 4, 5, 3, 13, border};
-    nn::Rng rng(11 + (border ? 1 : 0));
-    const auto iv = random_floats(rng, size_t(s.n * s.h * s.w * s.c));
-    // Points at least 0.1 from integer coordinates (the kernel's kinks, far more than h), inside, partly
-    // outside and (border) clamped.
-    std::vector<float> pv(size_t(2 * s.n * s.p));
-    for (size_t i = 0; i < pv.size(); ++i) {
-      const double hi = double(i % 2 ? s.h : s.w);
-      pv[i] = float(std::floor(rng.uniform(-1.5, hi + 0.5)) + rng.uniform(0.1, 0.9));
-    }
-    const auto tv = random_floats(rng, size_t(s.n * s.p * s.c));
-    const Tensor image = Tensor::from(ctx(), {s.n, s.h, s.w, s.c}, iv, "image");
-    const Tensor points = Tensor::from(ctx(), {s.n, s.p, 2}, pv, "points");
-    const Tensor target = Tensor::from(ctx(), {s.n, s.p, s.c}, tv, "target");
-    nn::Tape tape(ctx());
-    tape.track(image);
-    tape.track(points);
-    vk::Recorder rec(ctx());
-    const Tensor out = nn::bilinear_sample(rec, &tape, image, points, options_of(s));
-    const Tensor loss = nn::mse_loss(rec, &tape, out, target);
-    tape.backward(rec, loss);
-    rec.submit_and_wait();
-
-    auto id = widen(iv), pd = widen(pv);
-    const auto td = widen(tv);
-    const auto ref_loss = [&] { return ref::mse(ref::bilinear_sample(s, id, pd), td); };
-    EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-6 * std::max(1.0, ref_loss()));
-    const auto fd = [&](std::vector<double>& v) {
-      std::vector<double> g(v.size());
-      for (size_t i = 0; i < v.size(); ++i) {
-        const double keep = v[i], step = 1e-6;
-        v[i] = keep + step;
-        const double lp = ref_loss();
-        v[i] = keep - step;
-        const double lm = ref_loss();
-        v[i] = keep;
-        g[i] = (lp - lm) / (2 * step);
-      }
-      return g;
-    };
-    for (const auto& [t, v] : {std::pair{&image, &id}, std::pair{&points, &pd}}) {
-      SCOPED_TRACE(t->name());
-      const Tensor* grad = tape.find_grad(*t);
-      ASSERT_NE(grad, nullptr);
-      const auto want = fd(*v);
-      EXPECT_GT(test::max_abs(want), 1e-3);  // the check is not vacuous
-      EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-5 * test::max_abs(want) + 1e-6, 1e-4));
-    }
-  }
 }
 
 // On a loop-limited device (llvmpipe) a corner cell may hold max_samples_per_cell() samples: that many
