@@ -30,7 +30,9 @@ OpCase attention_case(const AttentionCase& a, ops::AttentionKernel kernel, bool 
   char name[96];
   std::snprintf(name, sizeof name, "q%lld_k%lld_h%lldx%lld%s_chunk%lld_%s", (long long)s.nq, (long long)s.nk,
                 (long long)s.heads, (long long)s.d, a.masked ? "_masked" : "", (long long)a.chunk_keys,
-                kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
+                kernel == ops::AttentionKernel::fused     ? "fused"
+                : kernel == ops::AttentionKernel::unfused ? "unfused"
+                                                          : "auto");
   c.name = name;
   c.inputs = {{"q", {s.nq, ch}}, {"k", {s.nk, ch}}, {"v", {s.nk, ch}}};
   c.seed = seed;
