@@ -5,7 +5,7 @@
 // reference, and the FLOPs and bytes the dispatches of both declare (tests/support/op_harness.h). The
 // harness's own test: each check fails on a case whose op is deliberately wrong (a gradient with another
 // derivative, one scaled by 1 + 1e-3, one recorded on the tape with a wrong closure or not at all; a
-// forward off by 1e-4; a miscounted cost).
+// forward off by 1e-4; a miscounted cost), and a gradient check that could not fail is refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/nn/tape_grads.h"
+#include "engine/ops/basic.h"
 #include "engine/ops/elementwise.h"
 #include "tests/ops/families.h"
 #include "tests/support/op_harness.h"
@@ -149,6 +150,20 @@ TEST_F(OpHarnessSelfTest, PassesTheRightOpAndCatchesWrongOnes) {
   EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::sigmoid, 1.0f, true)));
   EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::tanh, 1.001f, true)));
   EXPECT_FALSE(test::check_gradients(*ctx, tape_tanh_case(ops::Activation::tanh, 1.0f, false)));
+  test::OpCase flat = tanh_case();  // a constant op and a zero gradient: right, but it proves nothing
+  flat.reference = [](const test::HostInputs& x) {
+    return std::vector<std::vector<double>>{std::vector<double>(x[0].size(), 0.5)};
+  };
+  flat.backward = [](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>&,
+                     const Tensor&) {
+    const Tensor dx = Tensor::empty(x[0].context(), x[0].shape(), DType::f32, "dx");
+    ops::fill(rec, dx, 0.0f);
+    return std::vector<Tensor>{dx};
+  };
+  flat.check_cost = false;
+  EXPECT_FALSE(test::check_gradients(*ctx, flat));
+  flat.gradient_may_vanish = true;
+  EXPECT_TRUE(test::check_gradients(*ctx, flat));
 
   test::OpCase off = tanh_case();  // the reference 1e-4 relative away from the op
   const auto right_ref = off.reference;

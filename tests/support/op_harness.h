@@ -1,8 +1,8 @@
 // The op harness: an op family declares each case once (its inputs with shapes, ranges and a seed; how to
 // run the forward and the backward; its double reference; the FLOPs and bytes its dispatches declare), and
 // from that one declaration come
-//  - the forward test: every output against the double reference,
-//  - the gradient test: the gradient of L = sum_j w_j y_j (y the first output, w drawn in [-1, 1] from
+//  - the forward check: every output against the double reference,
+//  - the gradient check: the gradient of L = sum_j w_j y_j (y the first output, w drawn in [-1, 1] from
 //    the case's seed) with respect to every differentiated input against central differences of the
 //    double reference (ref::central_difference),
 //  - the cost check (in both, on a profiled context): the FLOPs and bytes the dispatches report to the
