@@ -11,6 +11,13 @@ endif()
 
 option(UNIPLANE_WERROR "Treat warnings in project code as errors" OFF)
 option(UNIPLANE_BUILD_TESTS "Build the GoogleTest suite" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer over every target of the project (the system libraries,
+# lavapipe included, are not instrumented). Every report is fatal (-fno-sanitize-recover), so a test that
+# triggers one fails. See README "Sanitizers and fuzzing" for running the suite under it.
+option(UNIPLANE_SANITIZE "Build with -fsanitize=address,undefined (every report fatal)" OFF)
+# The fuzz targets (tests/fuzz) link libFuzzer (clang only; tools/fuzz.sh); otherwise each links a main
+# that replays a corpus, so the normal and sanitizer builds need no fuzzer runtime.
+option(UNIPLANE_FUZZ_ENGINE "Link the fuzz targets with libFuzzer and instrument for coverage (clang)" OFF)
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -25,6 +32,19 @@ add_library(uniplane_warnings INTERFACE)
 target_compile_options(uniplane_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(UNIPLANE_WERROR)
   target_compile_options(uniplane_warnings INTERFACE -Werror)
+endif()
+
+if(UNIPLANE_SANITIZE)
+  # float-cast-overflow (float to integer out of range) is part of clang's "undefined" but not gcc's.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+if(UNIPLANE_FUZZ_ENGINE)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "UNIPLANE_FUZZ_ENGINE needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 include(GNUInstallDirs)

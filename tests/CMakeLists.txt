@@ -31,3 +31,5 @@ foreach(_test IN LISTS _tests)
 endforeach()
 # The library API's test links the API library (the other tests use uniplane_host directly).
 target_link_libraries(reconstructor_test PRIVATE uniplane_api)
+# Fuzz targets of the readers, each replaying its seed corpus as a ctest (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)

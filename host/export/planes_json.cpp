@@ -1,6 +1,7 @@
 #include "host/export/planes_json.h"
 
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "engine/vk/error.h"
@@ -22,6 +23,31 @@ Eigen::Vector3d read_vec3(const nlohmann::json& j, const std::string& where) {
     v[k] = j[k].get<double>();
   }
   return v;
+}
+
+double read_number(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_number()) throw Error(where + " must be a number");
+  return j.get<double>();
+}
+
+// An integer in [lo, hi]; a float, a bool or a value outside the range throws (no silent narrowing).
+int64_t read_integer(const nlohmann::json& j, const std::string& where, int64_t lo, int64_t hi) {
+  const bool in_range =
+      (j.is_number_unsigned() && j.get<uint64_t>() <= uint64_t(hi)) ||
+      (j.is_number_integer() && !j.is_number_unsigned() && j.get<int64_t>() >= lo && j.get<int64_t>() <= hi);
+  if (!in_range)
+    throw Error(where + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "], got " + (j.is_number() ? j.dump() : std::string(j.type_name())));
+  return j.get<int64_t>();
+}
+
+std::vector<int> read_integers(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_array()) throw Error(where + " must be an array of integers");
+  std::vector<int> out;
+  for (const auto& e : j)
+    out.push_back(
+        int(read_integer(e, where, std::numeric_limits<int>::min(), std::numeric_limits<int>::max())));
+  return out;
 }
 
 }  // namespace
@@ -68,11 +94,17 @@ void write_planes_json(const std::string& path, const PlaneSet& set) {
 }
 
 PlaneSet read_planes_json(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the file (missing or unreadable)");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(path + ": reading failed");
+  return parse_planes_json(text, path);
+}
+
+PlaneSet parse_planes_json(std::string_view text, const std::string& path) {
   nlohmann::json root;
   try {
-    root = nlohmann::json::parse(in);
+    root = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": not valid JSON: " + e.what());
   }
@@ -82,26 +114,31 @@ PlaneSet read_planes_json(const std::string& path) {
   for (size_t i = 0; i < root["planes"].size(); ++i) {
     const auto& j = root["planes"][i];
     const std::string where = path + ": planes[" + std::to_string(i) + "]";
-    try {
-      Plane p;
-      p.id = j.at("id").get<int>();
-      p.normal = read_vec3(j.at("normal"), where + ".normal");
-      p.offset = j.at("offset").get<double>();
-      if (j.contains("polygons"))
-        for (const auto& loop : j["polygons"]) {
-          std::vector<Eigen::Vector3d> poly;
-          for (const auto& v : loop) poly.push_back(read_vec3(v, where + ".polygons"));
-          p.polygons.push_back(std::move(poly));
-        }
-      if (j.contains("color"))
-        for (int k = 0; k < 3; ++k) p.color[k] = j["color"].at(k).get<uint8_t>();
-      if (j.contains("score")) p.score = j["score"].get<double>();
-      if (j.contains("fragments")) p.fragments = j["fragments"].get<std::vector<int>>();
-      if (j.contains("frames")) p.frames = j["frames"].get<std::vector<int>>();
-      set.planes.push_back(std::move(p));
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(where + ": " + e.what());
+    if (!j.is_object()) throw Error(where + " must be an object");
+    for (const char* key : {"id", "normal", "offset"})
+      if (!j.contains(key)) throw Error(where + " has no \"" + key + "\"");
+    Plane p;
+    p.id = int(read_integer(j["id"], where + ".id", 0, std::numeric_limits<int>::max()));
+    p.normal = read_vec3(j["normal"], where + ".normal");
+    p.offset = read_number(j["offset"], where + ".offset");
+    if (j.contains("polygons")) {
+      if (!j["polygons"].is_array()) throw Error(where + ".polygons must be an array of loops");
+      for (const auto& loop : j["polygons"]) {
+        if (!loop.is_array()) throw Error(where + ".polygons must be an array of loops");
+        std::vector<Eigen::Vector3d> poly;
+        for (const auto& v : loop) poly.push_back(read_vec3(v, where + ".polygons"));
+        p.polygons.push_back(std::move(poly));
+      }
     }
+    if (j.contains("color")) {
+      const auto& c = j["color"];
+      if (!c.is_array() || c.size() != 3) throw Error(where + ".color must be an array of 3 integers");
+      for (int k = 0; k < 3; ++k) p.color[k] = uint8_t(read_integer(c[k], where + ".color", 0, 255));
+    }
+    if (j.contains("score")) p.score = read_number(j["score"], where + ".score");
+    if (j.contains("fragments")) p.fragments = read_integers(j["fragments"], where + ".fragments");
+    if (j.contains("frames")) p.frames = read_integers(j["frames"], where + ".frames");
+    set.planes.push_back(std::move(p));
   }
   validate_plane_set(set, path);
   return set;

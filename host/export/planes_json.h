@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <string_view>
 
 #include "host/planes/plane_set.h"
 
@@ -27,5 +28,7 @@ void write_planes_json(const std::string& path, const PlaneSet& set);
 // Reads back id, normal, offset, polygons, colour, score, fragments and frames (meshes are not stored
 // in planes.json; planes get theirs from mesh_from_polygons). Throws Error naming `path` and the field.
 PlaneSet read_planes_json(const std::string& path);
+// The same for planes.json text in memory; `source` names it in errors.
+PlaneSet parse_planes_json(std::string_view text, const std::string& source);
 
 }  // namespace uniplane::host

@@ -236,7 +236,10 @@ uint8_t color_byte(double v, PlyType t) {
 }  // namespace
 
 PlyMesh read_ply(const std::string& path) {
-  const std::string data = slurp(path);
+  return parse_ply(slurp(path), path);
+}
+
+PlyMesh parse_ply(const std::string& data, const std::string& path) {
   const Header h = parse_header(data, path);
   BodyReader body(data, h.body_offset, h.binary, path);
   PlyMesh mesh;

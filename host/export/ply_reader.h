@@ -14,5 +14,7 @@ namespace uniplane::host {
 // skipped. Throws Error naming `path` for a missing or unreadable file, a malformed header, big-endian
 // data, a truncated body, non-finite coordinates or a face index out of range.
 PlyMesh read_ply(const std::string& path);
+// The same for a PLY file's bytes in memory; `source` names them in errors.
+PlyMesh parse_ply(const std::string& data, const std::string& source);
 
 }  // namespace uniplane::host

@@ -21,7 +21,11 @@ std::string num(double v) {
 }  // namespace
 
 PoseFileContents read_pose_file(const std::string& path) {
-  const auto numbers = read_numbers(path);
+  return parse_pose_text(read_text_file(path), path);
+}
+
+PoseFileContents parse_pose_text(std::string_view text, const std::string& path) {
+  const auto numbers = parse_numbers(text, path);
   if (numbers.size() != 16)
     throw Error(path + ": a pose file must hold 16 numbers (a 4x4 camera-to-world matrix), it holds " +
                 std::to_string(numbers.size()));
@@ -73,7 +77,11 @@ Eigen::Matrix3d check_intrinsics(const Eigen::Matrix3d& K, const std::string& wh
 }
 
 Eigen::Matrix3d read_intrinsics_file(const std::string& path) {
-  const auto n = read_numbers(path);
+  return parse_intrinsics_text(read_text_file(path), path);
+}
+
+Eigen::Matrix3d parse_intrinsics_text(std::string_view text, const std::string& path) {
+  const auto n = parse_numbers(text, path);
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   if (n.size() == 9 || n.size() == 16) {
     const int stride = n.size() == 9 ? 3 : 4;

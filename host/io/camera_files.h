@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <string>
+#include <string_view>
 
 namespace uniplane::host {
 
@@ -23,6 +24,8 @@ struct PoseFileContents {
 // Reads 16 numbers (a row-major 4x4 matrix). Throws Error when the file is missing, holds a token that is
 // not a number, or holds other than 16 numbers. Non-finite entries are reported, not thrown.
 PoseFileContents read_pose_file(const std::string& path);
+// The same rules for a pose file's text in memory; `source` names it in errors.
+PoseFileContents parse_pose_text(std::string_view text, const std::string& source);
 
 // Checks a camera-to-world matrix (all entries finite, bottom row 0 0 0 1, orthonormal rotation with
 // det > 0) and returns it with the rotation re-orthonormalised. `where` names the source in errors.
@@ -31,6 +34,7 @@ Eigen::Matrix4d check_rigid_pose(const Eigen::Matrix4d& pose, const std::string&
 // Reads intrinsics: 9 numbers (3x3), 16 (4x4; the upper-left 3x3 is used, as ScanNet's
 // intrinsic_color.txt) or 4 (fx fy cx cy). The result passes check_intrinsics.
 Eigen::Matrix3d read_intrinsics_file(const std::string& path);
+Eigen::Matrix3d parse_intrinsics_text(std::string_view text, const std::string& source);
 
 // fx, fy > 0, all finite, bottom row 0 0 1.
 Eigen::Matrix3d check_intrinsics(const Eigen::Matrix3d& K, const std::string& where);
