@@ -43,3 +43,5 @@ add_executable(op_bench op_bench.cpp)
 target_link_libraries(op_bench PRIVATE uniplane_test_support uniplane_bench uniplane_warnings)
 # The library API's test links the API library (the other tests use uniplane_host directly).
 target_link_libraries(reconstructor_test PRIVATE uniplane_api)
+# Fuzz targets of the readers, each replaying its seed corpus as a ctest (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
