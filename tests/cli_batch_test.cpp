@@ -54,7 +54,7 @@ TEST_F(CliBatch, ShardsResumeSummariseAndEvaluate) {
   std::ofstream(out + "/.partial-short/planes.json") << "half";
   const auto one = batch(out, "1/2");
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  EXPECT_EQ(one.output.find("VUID"), std::string::npos) << one.output;
+  EXPECT_FALSE(test::has_validation_message(one.output)) << one.output;
   EXPECT_TRUE(fs::is_regular_file(out + "/short/run.json"));
   EXPECT_FALSE(fs::exists(out + "/.partial-short"));
   EXPECT_FALSE(fs::exists(out + "/long"));

@@ -23,7 +23,7 @@ TEST(CliBench, GemmRunsTheForcedTile) {
                          "--validation --no-cache bench gemm --m 45 --n 37 --k 29 --path packed "
                          "--tile 16x8x12 --repeats 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;  // no validation message
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;  // no validation message
   EXPECT_NE(r.output.find("rotate 16x8 rows x cols/subgroup, ku12"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ratio shader / Eigen"), std::string::npos) << r.output;
 }
@@ -49,7 +49,7 @@ TEST(CliBench, DecoderRunsATinyConfig) {
   const auto r = run_cli(UNIPLANE_CLI, "--validation --no-cache bench decoder --preset " + config +
                                            " --voxels 37 --voxels 70 --repeats 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("Nv = Nk = 37, 5 queries"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("Nv = Nk = 70, 5 queries"), std::string::npos) << r.output;
   size_t lines = 0;
@@ -66,7 +66,7 @@ TEST(CliBench, AttentionTinyShape) {
   const auto r =
       run_cli(UNIPLANE_CLI, "--validation --no-cache bench attention --shapes 16:2:9 --keys 301 --repeats 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("16/2/9"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("unfused"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("max rel err"), std::string::npos) << r.output;
@@ -80,7 +80,7 @@ TEST(CliBench, RasterTinyRuns) {
                          "--validation --no-cache bench raster --views 2 --planes 3,7 --sizes 17x11,9x5 "
                          "--bins 5 --repeats 1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   size_t runs = 0;
   for (size_t at = r.output.find(" of 374\n"); at != std::string::npos;
        at = r.output.find(" of 374\n", at + 1))

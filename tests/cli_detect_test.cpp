@@ -37,7 +37,7 @@ using test::read_json;
 // Every output reads back, agrees on the plane count, and the planes lie in the input's frame.
 void expect_outputs(const std::string& out, const test::CliResult& r) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;  // no validation message
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;  // no validation message
   EXPECT_NE(r.output.find("RANDOM weights"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fragment 1/"), std::string::npos) << r.output;  // progress
   for (const char* f : {"planes.json", "planes.glb", "planes_mesh.ply", "run.json"})

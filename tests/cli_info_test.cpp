@@ -164,7 +164,7 @@ TEST(CliSynth, TinySceneIsReadByInfo) {
   const auto r =
       run_cli(UNIPLANE_CLI, "--validation --no-cache synth --out " + quoted(dir.str()) + kTinySynth);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;  // no validation message
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;  // no validation message
   const std::string scene = dir / "synth_s7_000";
   for (const char* f : {"planes.json", "planes_mesh.ply", "intrinsic/intrinsic_color.txt", "color/2.jpg",
                         "depth/2.png", "pose/2.txt", "plane_id/2.png"})

@@ -63,7 +63,7 @@ TEST_F(CliProfile, ShaderTableStageMemoryTraceAndAnEditedShader) {
   write_fill(edited, "y[i] = p.value;", "y[i] = p.value | 0u;");  // same results, other SPIR-V
   const auto r = profile("--shader-dir " + shell_quoted(edited), " --trace " + shell_quoted(trace));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("GPU time per shader over 1 fragments"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("GFLOP/s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\nbasic/fill "), std::string::npos) << r.output;  // a shader name, not an op name

@@ -63,7 +63,7 @@ TEST_F(CliReconstruct, FolderWithPreviewsAndOnlineUpdates) {
   const std::string out = *dir_ / "out", online = *dir_ / "online";
   const auto r = reconstruct(out, " --random-weights --max-fragments 2 --online " + shell_quoted(online));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("RANDOM weights"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fragment 1/2 [##########..........]"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fragment 2/2 [####################]"), std::string::npos) << r.output;
@@ -142,7 +142,7 @@ TEST_F(CliReconstruct, NeuralReconRansacBaseline) {
                                 " -o " + shell_quoted(out) +
                                 " --config tiny --max-fragments 2 --occupancy 0.2 --min-proposal 20");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("RANDOM weights"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fragment 2/2: "), std::string::npos) << r.output;
   for (const char* f : {"planes.json", "planes.glb", "planes_mesh.ply", "voxels.ply", "run.json"})

@@ -34,7 +34,7 @@ TEST(CliTrain, RealScenesFromUniplaneGt) {
                                            shell_quoted(dir / "run") + " --steps 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("step 2/2"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   for (const char* f : {"model.safetensors", "loss.csv", "loss.png", "train_config.json"})
     EXPECT_TRUE(fs::exists(fs::path(dir / "run") / f)) << f;
 }

@@ -463,7 +463,7 @@ TEST_F(MeshTargets, SevenScenesFirstFragment) {
   const test::CliResult r = test::run_cli(UNIPLANE_CLI, "--validation --no-cache gt '" + scene + "' --out '" +
                                                             gt_dir + "' --no-color --voxel 0.04");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("VUID"), std::string::npos) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
 
   host::FragmentConfig fc;
   fc.keep_partial_tail = true;  // 50 frames: 3 keyframes, one partial fragment

@@ -39,6 +39,16 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagB
 
 }  // namespace
 
+std::vector<VkValidationFeatureEnableEXT> validation_feature_enables(const ValidationFeatures& features) {
+  std::vector<VkValidationFeatureEnableEXT> out;
+  if (features.synchronization) out.push_back(VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT);
+  if (features.gpu_assisted) {
+    out.push_back(VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT);
+    out.push_back(VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_RESERVE_BINDING_SLOT_EXT);
+  }
+  return out;
+}
+
 bool validation_layer_available() {
   uint32_t n = 0;
   vkEnumerateInstanceLayerProperties(&n, nullptr);
@@ -50,6 +60,8 @@ bool validation_layer_available() {
 }
 
 Instance::Instance(const InstanceOptions& options) : owned_(true), validation_(options.validation) {
+  if (options.validation_features.any() && !options.validation)
+    throw Error("InstanceOptions::validation_features needs InstanceOptions::validation (the layer)");
   if (options.validation && !validation_layer_available())
     throw Error(std::string("the Vulkan validation layer ") + kValidationLayer +
                 " is not installed (Debian: apt-get install vulkan-validationlayers)");
@@ -58,6 +70,10 @@ Instance::Instance(const InstanceOptions& options) : owned_(true), validation_(o
   if (debug_utils_) exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   const bool portability = instance_extension_available(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
   if (portability) exts.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
+
+  // VkValidationFeaturesEXT belongs to VK_EXT_validation_features, which the layer itself provides.
+  if (options.validation && options.validation_features.any())
+    exts.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
 
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "uniplane";
@@ -90,6 +106,15 @@ Instance::Instance(const InstanceOptions& options) : owned_(true), validation_(o
     ci.ppEnabledLayerNames = &kValidationLayer;
   }
   if (debug_utils_ && options.validation) ci.pNext = &mci;  // also catches messages of vkCreateInstance
+  const std::vector<VkValidationFeatureEnableEXT> enables =
+      validation_feature_enables(options.validation_features);
+  VkValidationFeaturesEXT vf{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  if (options.validation && !enables.empty()) {
+    vf.enabledValidationFeatureCount = uint32_t(enables.size());
+    vf.pEnabledValidationFeatures = enables.data();
+    vf.pNext = ci.pNext;
+    ci.pNext = &vf;
+  }
   UP_VK(vkCreateInstance(&ci, nullptr, &instance_), "creating the Vulkan instance");
   if (debug_utils_) {
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(

@@ -15,8 +15,21 @@ namespace uniplane::vk {
 enum class MessageSeverity { verbose, info, warning, error };
 using MessageCallback = std::function<void(MessageSeverity, std::string_view message)>;
 
+// The validation layer's optional checks (VkValidationFeaturesEXT), beside its default core checks.
+struct ValidationFeatures {
+  // Read/write hazards between commands, submissions and the host that barriers do not order.
+  bool synchronization = false;
+  // Instrumented shaders: out-of-bounds descriptor accesses (slow: every shader is rewritten).
+  bool gpu_assisted = false;
+  bool any() const { return synchronization || gpu_assisted; }
+};
+
+// The VkValidationFeatureEnableEXT values `features` asks for (empty when none).
+std::vector<VkValidationFeatureEnableEXT> validation_feature_enables(const ValidationFeatures& features);
+
 struct InstanceOptions {
-  bool validation = false;     // enable VK_LAYER_KHRONOS_validation (fails if the layer is missing)
+  bool validation = false;  // enable VK_LAYER_KHRONOS_validation (fails if the layer is missing)
+  ValidationFeatures validation_features;  // only with `validation`
   MessageCallback on_message;  // validation / debug messages; default prints warnings+errors to stderr
 };
 

@@ -12,7 +12,8 @@ void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.fallthrough();  // global options may also follow the subcommand
   app.add_option("--device", g.device,
                  "Vulkan device: index or name substring (default: discrete > integrated > CPU)");
-  app.add_flag("--validation", g.validation, "Enable the Khronos validation layer");
+  app.add_flag("--validation", g.validation,
+               "Enable the Khronos validation layer (its core checks and synchronisation validation)");
   app.add_option("--profile", g.profile,
                  "Write per-dispatch GPU timings as Chrome-trace JSON (Perfetto) to this file");
   app.add_option("--cache-dir", g.cache_dir,
@@ -29,6 +30,7 @@ vk::ContextOptions context_options(const GlobalOptions& g) {
   vk::ContextOptions o;
   o.device = g.device;
   o.validation = g.validation;
+  o.validation_features.synchronization = g.validation;
   o.profile = !g.profile.empty();
   o.shader_dir = g.shader_dir;
   o.kernels = g.kernels == "cpu"   ? vk::KernelTarget::cpu

@@ -24,6 +24,13 @@ inline std::string shell_quoted(const std::string& s) {
   return "'" + s + "'";
 }
 
+// Whether a command run with --validation printed a validation message: a core check's VUID, a
+// synchronisation hazard, or anything the CLI reports as a Vulkan error.
+inline bool has_validation_message(const std::string& output) {
+  return output.find("VUID") != std::string::npos || output.find("SYNC-HAZARD") != std::string::npos ||
+         output.find("[vulkan error]") != std::string::npos;
+}
+
 // The JSON a command wrote (run.json, planes.json, ...); throws nlohmann's parse error when it is not JSON.
 nlohmann::json read_json(const std::string& path);
 

@@ -1,5 +1,6 @@
 #include "tests/support/test_device.h"
 
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 
@@ -27,6 +28,15 @@ VKAPI_ATTR VkBool32 VKAPI_CALL record_message(VkDebugUtilsMessageSeverityFlagBit
   return VK_FALSE;
 }
 
+namespace {
+vk::ValidationFeatures test_validation_features() {
+  vk::ValidationFeatures f;
+  const char* env = std::getenv("UNIPLANE_TEST_SYNC_VALIDATION");
+  f.synchronization = !(env && std::strcmp(env, "0") == 0);
+  return f;
+}
+}  // namespace
+
 TestDevice& TestDevice::get() {
   static TestDevice device;
   return device;
@@ -36,7 +46,6 @@ TestDevice::TestDevice() {
   if (!vk::validation_layer_available())
     throw Error("tests need the Khronos validation layer (apt-get install vulkan-validationlayers)");
   const char* layer = "VK_LAYER_KHRONOS_validation";
-  const char* ext = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "uniplane-tests";
   app.apiVersion = VK_API_VERSION_1_2;
@@ -47,13 +56,21 @@ TestDevice::TestDevice() {
       VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT;
   mci.pfnUserCallback = record_message;
   mci.pUserData = this;
+  features_ = test_validation_features();
+  const std::vector<VkValidationFeatureEnableEXT> enables = vk::validation_feature_enables(features_);
+  VkValidationFeaturesEXT vf{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  vf.pNext = &mci;
+  vf.enabledValidationFeatureCount = uint32_t(enables.size());
+  vf.pEnabledValidationFeatures = enables.data();
+  std::vector<const char*> exts = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+  if (!enables.empty()) exts.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
   VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-  ci.pNext = &mci;
+  ci.pNext = enables.empty() ? static_cast<const void*>(&mci) : &vf;
   ci.pApplicationInfo = &app;
   ci.enabledLayerCount = 1;
   ci.ppEnabledLayerNames = &layer;
-  ci.enabledExtensionCount = 1;
-  ci.ppEnabledExtensionNames = &ext;
+  ci.enabledExtensionCount = uint32_t(exts.size());
+  ci.ppEnabledExtensionNames = exts.data();
   UP_VK(vkCreateInstance(&ci, nullptr, &instance_), "creating the test instance");
   auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
       vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
@@ -70,7 +87,8 @@ TestDevice::TestDevice() {
   ctx_ = std::make_unique<vk::Context>(external(), vk::ContextOptions{});
   std::cerr << "[test device] " << ctx_->caps().name << " ("
             << vk::device_class_name(ctx_->caps().device_class) << "), push descriptors "
-            << (ctx_->push_descriptors() ? "on" : "off") << "\n";
+            << (ctx_->push_descriptors() ? "on" : "off") << ", synchronization validation "
+            << (features_.synchronization ? "on" : "off") << "\n";
 }
 
 TestDevice::~TestDevice() {

@@ -1,6 +1,8 @@
 // The test harness's Vulkan device. Each test binary creates its own VkInstance (with the Khronos
 // validation layer) and VkDevice, and hands them to the engine through the adopt path. Every
-// validation message is recorded; VkTest fails any test during which one arrives.
+// validation message is recorded; VkTest fails any test during which one arrives. The layer's
+// synchronisation validation is on (hazards between dispatches, copies, submissions and the host the
+// engine's barriers miss); UNIPLANE_TEST_SYNC_VALIDATION=0 turns it off to compare run times.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -31,6 +33,7 @@ class TestDevice {
   VkInstance instance() const { return instance_; }
   VkPhysicalDevice physical() const { return physical_; }
   VkDevice device() const { return device_; }
+  const vk::ValidationFeatures& validation_features() const { return features_; }
 
  private:
   TestDevice();
@@ -39,6 +42,7 @@ class TestDevice {
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
   VkDevice device_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
+  vk::ValidationFeatures features_;
   std::vector<std::string> extensions_;
   std::unique_ptr<struct DeviceSetupHolder> setup_;
   std::unique_ptr<vk::Context> ctx_;
