@@ -140,6 +140,7 @@ Context::Context(const ContextOptions& options) : options_(options), owns_device
   if (!options.shader_dir.empty()) check_shader_dir(options.shader_dir);  // before any Vulkan object
   InstanceOptions io;
   io.validation = options.validation;
+  io.validation_features = options.validation_features;
   io.on_message = options.on_message;
   instance_ = std::make_unique<Instance>(io);
   const auto devices = list_devices(*instance_);
@@ -167,7 +168,7 @@ Context::Context(const ExternalDevice& ext, const ContextOptions& options) : opt
   if (!options.shader_dir.empty()) check_shader_dir(options.shader_dir);
   if (!ext.physical_device || !ext.device)
     throw Error("adopting a Vulkan device: the VkPhysicalDevice and VkDevice handles must not be null");
-  if (options.validation)
+  if (options.validation || options.validation_features.any())
     throw Error(
         "adopting a Vulkan device: validation is the application's choice; enable the layer on its "
         "VkInstance instead of ContextOptions::validation");
@@ -223,6 +224,15 @@ void Context::finish_setup(const void* enabled_chain, const std::vector<std::str
 }
 
 Context::~Context() {
+  if (stalled_ && device_ && !drain_queue()) {
+    std::cerr << "uniplane: the device did not finish its work within the fence timeout; the engine's "
+                 "Vulkan objects are left to the driver\n";
+    // Freeing memory or pipelines a running submission uses is undefined; the process is ending anyway.
+    (void)profiler_.release();
+    (void)pipelines_.release();
+    (void)memory_.release();
+    return;
+  }
   if (device_) vkDeviceWaitIdle(device_);
   profiler_.reset();
   pipelines_.reset();
@@ -275,8 +285,9 @@ void Context::record_and_run(void (*fn)(void*, VkCommandBuffer), void* user, con
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     UP_VK(vkCreateFence(device_, &fi, nullptr, &fence), what);
     submit(cmd, fence);
-    UP_VK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX), what);
+    wait_for_fence(fence, what);
   } catch (...) {
+    if (stalled_ && fence) throw;  // the device may still use the command buffer and the fence
     cleanup();
     throw;
   }
@@ -290,6 +301,43 @@ void Context::name_object(VkObjectType type, uint64_t handle, const std::string&
   ni.objectHandle = handle;
   ni.pObjectName = name.c_str();
   instance_->set_object_name(device_, &ni);
+}
+
+namespace {
+uint64_t timeout_ns(uint64_t ms) {
+  constexpr uint64_t kMaxMs = UINT64_MAX / 1000000;
+  return ms == 0 || ms >= kMaxMs ? UINT64_MAX : ms * 1000000;
+}
+}  // namespace
+
+void Context::wait_for_fence(VkFence fence, const std::string& what) {
+  const VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns(options_.fence_timeout_ms));
+  if (r == VK_SUCCESS) return;
+  if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) stalled_ = true;
+  if (r == VK_TIMEOUT)
+    throw VulkanError("vkWaitForFences", r,
+                      what + " (not finished after ContextOptions::fence_timeout_ms = " +
+                          std::to_string(options_.fence_timeout_ms) + " ms)");
+  check(r, "vkWaitForFences", what);
+}
+
+bool Context::drain_queue() {
+  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  if (vkCreateFence(device_, &fi, nullptr, &fence) != VK_SUCCESS) return false;
+  VkResult r;
+  {
+    // A fence signalled by an empty submission waits for every earlier submission on the queue.
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    r = vkQueueSubmit(queue_, 0, nullptr, fence);
+  }
+  // At least a second: a queue that has just caught up must not count as stuck at a tiny test timeout.
+  const uint64_t ms =
+      options_.fence_timeout_ms == 0 ? 0 : std::max<uint64_t>(options_.fence_timeout_ms, 1000);
+  if (r == VK_SUCCESS) r = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns(ms));
+  if (r == VK_TIMEOUT) return false;  // the fence is still pending: left to the driver
+  vkDestroyFence(device_, fence, nullptr);
+  return r == VK_SUCCESS;
 }
 
 void Context::wait_idle() const {

@@ -5,6 +5,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -25,15 +26,19 @@ class Profiler;
 enum class KernelTarget { automatic, cpu, gpu };
 
 struct ContextOptions {
-  std::string device;                  // index ("1") or case-insensitive name substring; empty: best device
-  bool validation = false;             // Khronos validation layer (owned instance only)
-  MessageCallback on_message;          // validation/debug messages (owned instance only)
-  std::string pipeline_cache_dir;      // where VkPipelineCache data is kept; empty: memory only
-  bool use_push_descriptors = true;    // false forces the descriptor-pool fallback
-  bool profile = false;                // per-dispatch GPU timestamps (see Profiler)
-  uint32_t workgroup_count_limit = 0;  // 0: the device limit; smaller values exercise dispatch splitting
+  std::string device;       // index ("1") or case-insensitive name substring; empty: best device
+  bool validation = false;  // Khronos validation layer (owned instance only)
+  ValidationFeatures validation_features;  // the layer's optional checks (with `validation` only)
+  MessageCallback on_message;              // validation/debug messages (owned instance only)
+  std::string pipeline_cache_dir;          // where VkPipelineCache data is kept; empty: memory only
+  bool use_push_descriptors = true;        // false forces the descriptor-pool fallback
+  bool profile = false;                    // per-dispatch GPU timestamps (see Profiler)
+  uint32_t workgroup_count_limit = 0;      // 0: the device limit; smaller values exercise dispatch splitting
   KernelTarget kernels = KernelTarget::automatic;
   MemoryOptions memory;
+  // Longest wait for one submission's fence, in milliseconds (0: forever). Past it the wait fails
+  // with an Error naming the submission instead of hanging on a stuck device.
+  uint64_t fence_timeout_ms = 10 * 60 * 1000;
   // Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp replaces shader
   // <name> (engine/vk/shader_override.h). Empty: every shader embedded.
   std::string shader_dir;
@@ -92,6 +97,16 @@ class Context {
 
   void wait_idle() const;
 
+  // Waits for a fence this context's queue will signal, at most ContextOptions::fence_timeout_ms. A
+  // timeout or a lost device throws VulkanError (VK_TIMEOUT / VK_ERROR_DEVICE_LOST) whose context is
+  // `what`, the submission's name, and marks the context stalled.
+  void wait_for_fence(VkFence fence, const std::string& what);
+  // A wait timed out or the device was lost: teardown then waits at most fence_timeout_ms and leaves
+  // objects the device may still use to the driver instead of hanging or freeing them under it.
+  bool stalled() const { return stalled_; }
+  // Waits (bounded) until every submission so far has finished; false on timeout or a lost device.
+  bool drain_queue();
+
  private:
   void finish_setup(const void* enabled_features, const std::vector<std::string>& extensions);
   void record_and_run(void (*fn)(void*, VkCommandBuffer), void* user, const char* what);
@@ -108,6 +123,7 @@ class Context {
   bool cpu_kernels_ = false;
   std::array<uint32_t, 3> wg_limit_{};
   VkCommandPool pool_ = VK_NULL_HANDLE;
+  std::atomic<bool> stalled_{false};
   std::mutex queue_mutex_;
   std::mutex pool_mutex_;
   std::unique_ptr<MemoryAllocator> memory_;

@@ -41,10 +41,14 @@ const char* result_name(VkResult result) {
 
 namespace {
 std::string describe(const char* call, VkResult result, const std::string& context) {
-  std::string msg = std::string(call) + " failed with " + result_name(result) + " (" +
-                    std::to_string(static_cast<int>(result)) + ")";
+  std::string msg = std::string(call) + (result == VK_TIMEOUT ? " returned " : " failed with ") +
+                    result_name(result) + " (" + std::to_string(static_cast<int>(result)) + ")";
   if (result == VK_ERROR_OUT_OF_DEVICE_MEMORY) msg += ": the device is out of memory";
   if (result == VK_ERROR_OUT_OF_HOST_MEMORY) msg += ": the host is out of memory";
+  if (result == VK_ERROR_DEVICE_LOST)
+    msg += ": the device was lost (driver reset or crash, or a shader that never ends); its work is gone";
+  if (result == VK_TIMEOUT)
+    msg += ": the work did not finish in time (a stuck device or an overlong submission)";
   if (!context.empty()) msg += " while " + context;
   return msg;
 }

@@ -78,11 +78,13 @@ VkDeviceMemory MemoryAllocator::allocate_memory(uint32_t type, VkDeviceSize size
   ai.allocationSize = size;
   ai.memoryTypeIndex = type;
   VkDeviceMemory memory = VK_NULL_HANDLE;
+  const bool injected = ++stats_.block_requests == options_.fail_block_request;
   auto over_budget = [&] {
     return options_.budget_bytes && stats_.reserved_bytes + size > options_.budget_bytes;
   };
   auto try_allocate = [&] {
-    return over_budget() ? VK_ERROR_OUT_OF_DEVICE_MEMORY : vkAllocateMemory(device_, &ai, nullptr, &memory);
+    return injected || over_budget() ? VK_ERROR_OUT_OF_DEVICE_MEMORY
+                                     : vkAllocateMemory(device_, &ai, nullptr, &memory);
   };
   VkResult r = try_allocate();
   if ((r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY) && stats_.cached_bytes > 0) {
@@ -90,9 +92,13 @@ VkDeviceMemory MemoryAllocator::allocate_memory(uint32_t type, VkDeviceSize size
     r = try_allocate();
   }
   std::string context = "allocating a " + mib(size) + " block for " + what;
-  if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY && over_budget())
+  if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY && injected)
+    context += " (fault injected: MemoryOptions::fail_block_request = " +
+               std::to_string(options_.fail_block_request) + ")";
+  else if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY && over_budget())
     context += " (over MemoryOptions::budget_bytes: " + mib(stats_.reserved_bytes) + " of " +
                mib(options_.budget_bytes) + " held)";
+  if (r != VK_SUCCESS) ++stats_.failed_block_requests;
   check(r, "vkAllocateMemory", context);
   return memory;
 }

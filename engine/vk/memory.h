@@ -36,6 +36,10 @@ struct MemoryOptions {
   // pass it fails as vkAllocateMemory's VK_ERROR_OUT_OF_DEVICE_MEMORY, after the same cache drop and
   // retry, so a shared machine's share can be capped (and the out-of-memory path tested).
   VkDeviceSize budget_bytes = 0;
+  // Fault injection for tests: the k-th VkDeviceMemory block this allocator asks for (1-based, counted
+  // from its creation, MemoryStats::block_requests) fails as VK_ERROR_OUT_OF_DEVICE_MEMORY, its retry
+  // after the cache drop included; later requests succeed again. 0: off.
+  uint64_t fail_block_request = 0;
 };
 
 struct Allocation {
@@ -56,6 +60,8 @@ struct MemoryStats {
   uint64_t dedicated_allocations = 0;  // fresh dedicated VkDeviceMemory allocations
   uint64_t dedicated_reuses = 0;       // dedicated requests served from the cache
   uint64_t cache_evictions = 0;        // cached blocks freed (cap, trim, memory pressure)
+  uint64_t block_requests = 0;         // fresh VkDeviceMemory blocks asked for (failed ones included)
+  uint64_t failed_block_requests = 0;  // of those, the ones that failed (out of memory, injected faults)
 };
 
 class MemoryAllocator {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <iostream>
 
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
@@ -92,7 +93,16 @@ Recorder::Recorder(Context& ctx, VkCommandBuffer external)
 }
 
 Recorder::~Recorder() {
-  if (!external_ && submitted_) vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX);
+  if (!external_ && submitted_) {
+    try {
+      ctx_.wait_for_fence(fence_, submission_name());
+    } catch (const Error& e) {
+      // The device may still run this command buffer: it, its fence and descriptor pools are left to
+      // the driver rather than freed under it.
+      std::cerr << "uniplane: " << e.what() << "\n";
+      return;
+    }
+  }
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
   for (VkQueryPool q : query_pools_) vkDestroyQueryPool(ctx_.device(), q, nullptr);
   if (!external_) {
@@ -320,6 +330,8 @@ void Recorder::dispatch(const Dispatch& d) {
     pending_queries_.push_back({q0, q1});
   }
   if (inst.cmd_end_label) inst.cmd_end_label(cmd_);
+  last_op_ = d.stats.name.empty() ? p.name : d.stats.name + " " + d.stats.shape;
+  if (dispatches_ == 0) first_op_ = last_op_;
   ++dispatches_;
 }
 
@@ -369,13 +381,19 @@ void Recorder::submit(VkSemaphore timeline, uint64_t signal_value) {
 void Recorder::wait() {
   if (external_) throw Error("Recorder::wait: external recorders are finished with finished()");
   if (!submitted_) return;
-  UP_VK(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX),
-        "waiting for " + std::to_string(dispatches_) + " dispatches");
+  ctx_.wait_for_fence(fence_, submission_name());
   submitted_ = false;
   collect();
   UP_VK(vkResetFences(ctx_.device(), 1, &fence_), "resetting a fence");
   UP_VK(vkResetCommandBuffer(cmd_, 0), "resetting a command buffer");
   reset();
+}
+
+std::string Recorder::submission_name() const {
+  std::string s = "waiting for a submission of " + std::to_string(dispatches_) + " dispatches and " +
+                  std::to_string(transfers_) + " transfers";
+  if (!first_op_.empty()) s += " (first '" + first_op_ + "', last '" + last_op_ + "')";
+  return s;
 }
 
 void Recorder::finished() {
@@ -421,6 +439,8 @@ void Recorder::reset() {
   }
   pool_used_ = 0;
   dispatches_ = barriers_ = transfers_ = 0;
+  first_op_.clear();
+  last_op_.clear();
 }
 
 }  // namespace uniplane::vk

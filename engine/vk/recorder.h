@@ -93,6 +93,7 @@ class Recorder {
   uint32_t timestamp();  // writes one timestamp; returns its query index
   void collect();
   void reset();
+  std::string submission_name() const;  // for errors: what the fence being waited for covers
 
   Context& ctx_;
   bool external_ = false;
@@ -102,6 +103,7 @@ class Recorder {
   VkFence fence_ = VK_NULL_HANDLE;
   HazardTracker hazards_;
   uint32_t dispatches_ = 0, barriers_ = 0, transfers_ = 0;
+  std::string first_op_, last_op_;  // labels of the first and last dispatch recorded
   std::vector<std::shared_ptr<Buffer>> keep_alive_;
   std::vector<VkDescriptorPool> pools_;
   uint32_t pool_used_ = 0;  // sets taken from pools_.back()

@@ -21,6 +21,10 @@ QueueSync::QueueSync(vk::Context& ctx) : ctx_(ctx) {
 }
 
 QueueSync::~QueueSync() {
+  // After a timed-out wait (an app semaphore never signalled) the fence may still be pending.
+  if (ctx_.stalled() && vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, 0) != VK_SUCCESS &&
+      !ctx_.drain_queue())
+    return;  // left to the driver: the device may still use the fence and the pool's command buffers
   vkDestroyFence(ctx_.device(), fence_, nullptr);
   vkDestroyCommandPool(ctx_.device(), pool_, nullptr);
 }
@@ -46,8 +50,12 @@ void QueueSync::submit_and_wait(VkCommandBuffer cmd, const std::vector<TimelineV
   si.pCommandBuffers = &cmd;
   UP_VK(vkResetFences(ctx_.device(), 1, &fence_), "resetting the reconstructor's fence");
   UP_VK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "submitting the reconstructor's wait for the app");
-  UP_VK(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX),
-        "waiting for the app's timeline semaphores");
+  std::string what = "waiting for the app's timeline semaphores";
+  for (const TimelineValue& w : waits) {
+    what += ", value ";
+    what += std::to_string(w.value);
+  }
+  ctx_.wait_for_fence(fence_, what);
 }
 
 void QueueSync::wait(const std::vector<TimelineValue>& waits) {
@@ -68,8 +76,7 @@ void QueueSync::signal(const std::vector<TimelineValue>& signals) {
   si.pSignalSemaphores = sems.data();
   UP_VK(vkResetFences(ctx_.device(), 1, &fence_), "resetting the reconstructor's fence");
   UP_VK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "signalling the app's timeline semaphores");
-  UP_VK(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX),
-        "signalling the app's timeline semaphores");
+  ctx_.wait_for_fence(fence_, "signalling the app's timeline semaphores");
 }
 
 std::vector<uint8_t> QueueSync::read_buffer(VkBuffer buffer, VkDeviceSize offset, size_t bytes,
@@ -82,11 +89,13 @@ std::vector<uint8_t> QueueSync::read_buffer(VkBuffer buffer, VkDeviceSize offset
   ai.commandBufferCount = 1;
   UP_VK(vkAllocateCommandBuffers(ctx_.device(), &ai, &cmd), "copying a frame from the app's buffer");
   struct Free {
-    VkDevice d;
+    const vk::Context& ctx;
     VkCommandPool p;
     VkCommandBuffer c;
-    ~Free() { vkFreeCommandBuffers(d, p, 1, &c); }
-  } free_cmd{ctx_.device(), pool_, cmd};
+    ~Free() {
+      if (!ctx.stalled()) vkFreeCommandBuffers(ctx.device(), p, 1, &c);  // else it may still be pending
+    }
+  } free_cmd{ctx_, pool_, cmd};
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   UP_VK(vkBeginCommandBuffer(cmd, &bi), "copying a frame from the app's buffer");
