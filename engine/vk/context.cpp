@@ -224,9 +224,10 @@ void Context::finish_setup(const void* enabled_chain, const std::vector<std::str
 }
 
 Context::~Context() {
-  if (stalled_ && device_ && !drain_queue()) {
-    std::cerr << "uniplane: the device did not finish its work within the fence timeout; the engine's "
-                 "Vulkan objects are left to the driver\n";
+  // A recorder whose submission never finished left its buffers alive: their memory must stay too.
+  if (stalled_ && device_ && (!drain_queue() || (memory_ && memory_->stats().live_allocations > 0))) {
+    std::cerr << "uniplane: the device did not finish its work in time; the engine's Vulkan objects are "
+                 "left to the driver\n";
     // Freeing memory or pipelines a running submission uses is undefined; the process is ending anyway.
     (void)profiler_.release();
     (void)pipelines_.release();
@@ -287,7 +288,9 @@ void Context::record_and_run(void (*fn)(void*, VkCommandBuffer), void* user, con
     submit(cmd, fence);
     wait_for_fence(fence, what);
   } catch (...) {
-    if (stalled_ && fence) throw;  // the device may still use the command buffer and the fence
+    // After a timed-out wait the device may still use the command buffer, the fence and the caller's
+    // buffers, which unwinding frees: a bounded grace period first, else they are left to the driver.
+    if (stalled_ && fence && !drain_queue()) throw;
     cleanup();
     throw;
   }

@@ -97,10 +97,15 @@ Recorder::~Recorder() {
     try {
       ctx_.wait_for_fence(fence_, submission_name());
     } catch (const Error& e) {
-      // The device may still run this command buffer: it, its fence and descriptor pools are left to
-      // the driver rather than freed under it.
-      std::cerr << "uniplane: " << e.what() << "\n";
-      return;
+      // Past here the buffers the submission uses may be freed (their tensors are gone when this runs
+      // while unwinding): the device gets a bounded grace period to finish first.
+      if (!ctx_.drain_queue()) {
+        // Still running: the command buffer, its fence, descriptor pools and buffers are left to the
+        // driver rather than freed under it.
+        std::cerr << "uniplane: " << e.what() << "\n";
+        (void)new std::vector<std::shared_ptr<Buffer>>(std::move(keep_alive_));
+        return;
+      }
     }
   }
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);

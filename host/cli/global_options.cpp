@@ -33,6 +33,16 @@ vk::ContextOptions context_options(const GlobalOptions& g) {
   o.validation_features.synchronization = g.validation;
   o.profile = !g.profile.empty();
   o.shader_dir = g.shader_dir;
+  // A node's watchdog can bound every fence wait (a stuck device then ends the command with an error
+  // naming the submission instead of hanging it); unset, the engine's default bound applies.
+  if (const char* ms = std::getenv("UNIPLANE_FENCE_TIMEOUT_MS"); ms && *ms) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(ms, &end, 10);
+    if (*end || ms[0] == '-')
+      throw Error(std::string("UNIPLANE_FENCE_TIMEOUT_MS='") + ms +
+                  "': expected a whole number of milliseconds (0: wait forever)");
+    o.fence_timeout_ms = v;
+  }
   o.kernels = g.kernels == "cpu"   ? vk::KernelTarget::cpu
               : g.kernels == "gpu" ? vk::KernelTarget::gpu
                                    : vk::KernelTarget::automatic;
