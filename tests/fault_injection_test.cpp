@@ -2,9 +2,10 @@
 //  - out of device memory: MemoryOptions::fail_block_request makes the k-th VkDeviceMemory block request
 //    fail with VK_ERROR_OUT_OF_DEVICE_MEMORY. For every k a clean run makes (a GEMM with its uploads and
 //    download through the staging path; a whole tiny fragment: synthetic render, model, backbone, U-Net
-//    and decoder), the run fails with a VulkanError naming vkAllocateMemory, the result and the buffer,
-//    nothing stays allocated once the error has unwound (the memory counters are back to zero), and
-//    running again on the same context succeeds with the clean run's bytes;
+//    and decoder; a training step: forward with the tape, targets, losses, backward and AdamW), the run fails
+//    with a VulkanError naming vkAllocateMemory, the result and the buffer, nothing stays allocated once the
+//    error has unwound (the memory counters are back to zero), and running again on the same context succeeds
+//    with the clean run's bytes;
 //  - a submission that outlives ContextOptions::fence_timeout_ms: the wait ends with a VulkanError
 //    (VK_TIMEOUT) naming the submission's dispatches instead of blocking, the context says it is
 //    stalled, and once the device has finished, everything is torn down without a validation message.
@@ -14,6 +15,7 @@
 #include <iostream>
 #include <random>
 
+#include "engine/nn/optimizer.h"
 #include "engine/ops/gemm.h"
 #include "engine/tensor.h"
 #include "engine/vk/context.h"
@@ -21,6 +23,9 @@
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"
+#include "host/synth/scene_generator.h"
+#include "host/training/fragment_targets.h"
+#include "host/training/losses.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -59,6 +64,37 @@ std::vector<float> run_tiny_fragment(vk::Context& ctx) {
   std::vector<float> out = y.normal.download<float>();
   const std::vector<float> e = y.embedding.download<float>();
   out.insert(out.end(), e.begin(), e.end());
+  return out;
+}
+
+// One training step of the tiny preset on a rendered fragment: forward with the tape, targets, every
+// loss, backward and AdamW; the updated parameters and the loss.
+std::vector<float> run_training_step(vk::Context& ctx) {
+  namespace tr = host::training;
+  pipeline::SynthFragmentOptions so = pipeline::SynthFragmentOptions::tiny();
+  so.scene_seed = 5;
+  const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx, so).inputs;
+  const host::synth::SynthScene scene = host::synth::generate_scene(so.scene_seed);
+  pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
+  model.materialize(ctx, 7);
+  pipeline::RunOptions ro;
+  ro.mode = pipeline::PipelineMode::train;
+  ro.caps = {40, 96, 160};
+  ro.seed = 5;
+  ro.keep_by_truth = true;
+  nn::AdamW adamw(model.arena(), nn::AdamWOptions{});
+  nn::Tape tape(ctx);
+  tape.track(model.arena());
+  const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx, model, in, ro, &tape);
+  const tr::FragmentTargets t = tr::fragment_targets(scene, in, y);
+  vk::Recorder rec(ctx);
+  model.zero_grad(rec);
+  const tr::FragmentLoss loss = tr::fragment_loss(ctx, rec, &tape, tr::loss_inputs(y), t, tr::LossOptions{});
+  tape.backward(rec, loss.total);
+  adamw.step(rec, 1e-3);
+  rec.submit_and_wait();
+  std::vector<float> out = model.arena().values().download<float>();
+  out.push_back(float(loss.read().total));
   return out;
 }
 
@@ -120,6 +156,12 @@ TEST_F(FaultInjection, EveryAllocationOfATinyFragmentFailsCleanlyAndRetries) {
   vk::ContextOptions o;
   o.memory.block_size = 1 << 20;
   sweep_out_of_memory("tiny fragment", o, run_tiny_fragment);
+}
+
+TEST_F(FaultInjection, EveryAllocationOfATrainingStepFailsCleanlyAndRetries) {
+  vk::ContextOptions o;
+  o.memory.block_size = 8 << 20;  // a few blocks: each of the sweep's runs takes a second
+  sweep_out_of_memory("training step", o, run_training_step);
 }
 
 TEST_F(FaultInjection, ASubmissionPastTheFenceTimeoutFailsNamingIt) {
