@@ -78,7 +78,8 @@ std::set<std::string> files(const fs::path& root) {
   return out;
 }
 
-// Runs `args` (writing into `out`) twice under the validation layer and compares what the runs wrote; returns the files compared.
+// Runs `args` (writing into `out`) twice under the validation layer and compares what the runs wrote;
+// returns the files compared.
 size_t expect_same_outputs(const std::string& out, const std::string& args) {
   const auto first = run_cli(UNIPLANE_CLI, "--validation " + args);
   EXPECT_EQ(first.exit_code, 0) << first.output;
