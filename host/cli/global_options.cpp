@@ -6,7 +6,8 @@ void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.fallthrough();  // global options may also follow the subcommand
   app.add_option("--device", g.device,
                  "Vulkan device: index or name substring (default: discrete > integrated > CPU)");
-  app.add_flag("--validation", g.validation, "Enable the Khronos validation layer");
+  app.add_flag("--validation", g.validation,
+               "Enable the Khronos validation layer (its core checks and synchronisation validation)");
   app.add_option("--profile", g.profile,
                  "Write per-dispatch GPU timings as Chrome-trace JSON (Perfetto) to this file");
   app.add_option("--cache-dir", g.cache_dir,
@@ -17,6 +18,11 @@ void add_global_options(CLI::App& app, GlobalOptions& g) {
   app.add_option("--shader-dir", g.shader_dir,
                  "Edited GLSL compiled at run time in place of the embedded SPIR-V: DIR/<name>.comp "
                  "replaces shader <name> (e.g. DIR/elementwise/unary.comp); its interface must not change");
+  app.add_option(
+         "--fence-timeout-ms", g.fence_timeout_ms,
+         "Bound of every wait for the device, in ms (0: none; default: the engine's 10 minutes): a stuck "
+         "device then ends the command with an error naming the submission instead of hanging it")
+      ->check(CLI::NonNegativeNumber);
 }
 
 }  // namespace uniplane::cli

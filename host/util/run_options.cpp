@@ -13,6 +13,8 @@ vk::ContextOptions context_options(const RunOptions& g) {
   vk::ContextOptions o;
   o.device = g.device;
   o.validation = g.validation;
+  o.validation_features.synchronization = g.validation;
+  if (g.fence_timeout_ms >= 0) o.fence_timeout_ms = uint64_t(g.fence_timeout_ms);
   o.profile = !g.profile.empty();
   o.shader_dir = g.shader_dir;
   o.kernels = g.kernels == "cpu"   ? vk::KernelTarget::cpu
