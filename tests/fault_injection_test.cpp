@@ -19,7 +19,7 @@
 #include "engine/ops/gemm.h"
 #include "engine/tensor.h"
 #include "engine/vk/context.h"
-#include "engine/vk/error.h"
+#include "engine/vk/vk_check.h"
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"

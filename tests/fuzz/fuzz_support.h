@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "engine/vk/error.h"
+#include "engine/util/error.h"
 
 // The entry point libFuzzer calls once per input; every target defines it.
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
