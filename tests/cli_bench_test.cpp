@@ -119,11 +119,14 @@ TEST(CliBench, TrainStepSplitsTheStepByStage) {
     EXPECT_GT(std::stoi(m[2].str()), 0) << row << "\n" << r.output;
   }
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.output, m,
-                                std::regex("step: ([0-9.]+) ms wall .*, ([0-9.]+) ms device time in ([0-9]+) "
-                                           "dispatches: the device is idle ([0-9.]+)%")))
+  ASSERT_TRUE(
+      std::regex_search(r.output, m,
+                        std::regex("the profiled step: ([0-9.]+) ms wall, ([0-9.]+) ms device time in "
+                                   "([0-9]+) dispatches: the device is idle ([0-9.]+)%")))
       << r.output;
   EXPECT_GT(std::stod(m[2].str()), 0.0);
+  // Device time cannot exceed the wall time of the step it was measured in (beyond timer rounding).
+  EXPECT_LE(std::stod(m[2].str()), std::stod(m[1].str()) * 1.05 + 1.0) << r.output;
   EXPECT_LE(std::stod(m[4].str()), 100.0);
   EXPECT_NE(r.output.find("costliest ops"), std::string::npos) << r.output;
 }

@@ -181,13 +181,17 @@ TrainStepBenchResult run_train_step_bench(const vk::ContextOptions& device, cons
   model.materialize(ctx, o.seed);
   nn::AdamW adamw = make_adamw(model, c);
   vk::Profiler& profiler = *ctx.profiler();
-  profiler.clear();  // the weights' initialisation is not part of the step
+  // The weights' initialisation and a warm-up step (first-use work of pipelines, caches and blocks on this
+  // context) are not part of the profiled step.
+  if (o.warmup > 0) host::training::train_step(ctx, model, adamw, c, sample, 0, c.lr);
+  profiler.clear();
   std::vector<std::pair<std::string, size_t>> ends;
   std::vector<std::pair<std::string, uint32_t>> marks;
   StepObserver observer;
   observer.on_stage_end = [&](const char* stage) { ends.push_back({stage, profiler.event_count()}); };
   observer.on_recorded = [&](const std::string& span, uint32_t n) { marks.push_back({span, n}); };
-  host::training::train_step(ctx, model, adamw, c, sample, 0, c.lr, &observer);
+  const double profiled_ms =
+      host::training::train_step(ctx, model, adamw, c, sample, o.warmup > 0 ? 1 : 0, c.lr, &observer).ms;
   const std::vector<vk::ProfiledDispatch> events = profiler.events();
   const std::vector<DeviceSpan> spans = device_spans(ends, marks);
 
@@ -208,13 +212,17 @@ TrainStepBenchResult run_train_step_bench(const vk::ContextOptions& device, cons
   }
   result.device_ms = total.ms;
   result.dispatches = total.dispatches;
-  result.idle_share = std::max(0.0, 1.0 - total.ms / std::max(result.step_ms, 1e-9));
-  std::snprintf(line, sizeof line,
-                "%-48s %10.1f %11zu %s\n\nstep: %.1f ms wall (median, profiler off), %.1f ms device time "
-                "in %zu dispatches: the device is idle %.1f%% of the step (host work, waits, transfers)\n",
-                "total", total.ms, total.dispatches,
-                total.ms > 0 ? fmt("%10.2f", total.flops / (total.ms * 1e6)).c_str() : "         -",
-                result.step_ms, total.ms, total.dispatches, 100.0 * result.idle_share);
+  // Idle against the profiled step's own wall time: timestamps after every dispatch serialise them, so
+  // its device time is not comparable with the unprofiled step's wall.
+  result.idle_share = std::max(0.0, 1.0 - total.ms / std::max(profiled_ms, 1e-9));
+  std::snprintf(
+      line, sizeof line,
+      "%-48s %10.1f %11zu %s\n\nstep: %.1f ms wall (median, profiler off); the profiled step: %.1f ms "
+      "wall, %.1f ms device time in %zu dispatches: the device is idle %.1f%% of it (host work, "
+      "waits, transfers)\n",
+      "total", total.ms, total.dispatches,
+      total.ms > 0 ? fmt("%10.2f", total.flops / (total.ms * 1e6)).c_str() : "         -", result.step_ms,
+      profiled_ms, total.ms, total.dispatches, 100.0 * result.idle_share);
   out << line;
   if (o.top_ops > 0) {
     std::vector<vk::ProfileRow> table = profiler.table(vk::ProfileGroup::op);

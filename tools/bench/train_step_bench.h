@@ -33,7 +33,7 @@ struct TrainStepBenchResult {
   double step_ms = 0;       // median wall time of a step (pass 1)
   double device_ms = 0;     // summed device time of the profiled step (pass 2; 0 without it)
   uint64_t dispatches = 0;  // of the profiled step
-  double idle_share = 0;    // 1 − device_ms / step_ms (pass 2 only)
+  double idle_share = 0;    // 1 − device_ms / the profiled step's wall ms (pass 2 only)
   int64_t voxels = 0, keys = 0;
 };
 
