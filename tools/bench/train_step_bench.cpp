@@ -60,7 +60,7 @@ struct DeviceSpan {
 };
 
 struct SpanFigures {
-  double ms = 0, flops = 0;
+  double ms = 0, flops = 0, bytes = 0;
   size_t dispatches = 0;
 };
 
@@ -69,6 +69,7 @@ SpanFigures figures(const std::vector<vk::ProfiledDispatch>& events, const Devic
   for (size_t i = s.first; i < s.end && i < events.size(); ++i) {
     f.ms += events[i].ms();
     f.flops += events[i].flops;
+    f.bytes += events[i].bytes;
     ++f.dispatches;
   }
   return f;
@@ -128,7 +129,7 @@ TrainStepBenchResult run_train_step_bench(const vk::ContextOptions& device, cons
   const host::training::DataSpec data;
   const host::training::SynthSampleOptions so = host::training::synth_sample_options(c, data);
   TrainStepBenchResult result;
-  char line[320];
+  char line[512];
 
   vk::ContextOptions plain = device;
   plain.profile = false;
@@ -196,18 +197,20 @@ TrainStepBenchResult run_train_step_bench(const vk::ContextOptions& device, cons
   const std::vector<DeviceSpan> spans = device_spans(ends, marks);
 
   out << "\ndevice time per stage, one step with the profiler on (dispatches serialised):\n";
-  std::snprintf(line, sizeof line, "%-48s %10s %11s %10s %7s\n", "stage", "device ms", "dispatches",
-                "GFLOP/s", "share");
+  std::snprintf(line, sizeof line, "%-48s %10s %11s %9s %8s %10s %7s\n", "stage", "device ms", "dispatches",
+                "GFLOP", "GB", "GFLOP/s", "share");
   out << line;
   SpanFigures total;
   for (const DeviceSpan& s : spans) total.ms += figures(events, s).ms;
   for (const DeviceSpan& s : spans) {
     const SpanFigures f = figures(events, s);
     total.flops += f.flops;
+    total.bytes += f.bytes;
     total.dispatches += f.dispatches;
     const std::string gflops = f.ms > 0 && f.flops > 0 ? fmt("%10.2f", f.flops / (f.ms * 1e6)) : "         -";
-    std::snprintf(line, sizeof line, "%-48s %10.1f %11zu %s %6.1f%%\n", s.name.c_str(), f.ms, f.dispatches,
-                  gflops.c_str(), 100.0 * f.ms / std::max(total.ms, 1e-9));
+    std::snprintf(line, sizeof line, "%-48s %10.1f %11zu %9.2f %8.3f %s %6.1f%%\n", s.name.c_str(), f.ms,
+                  f.dispatches, f.flops * 1e-9, f.bytes * 1e-9, gflops.c_str(),
+                  100.0 * f.ms / std::max(total.ms, 1e-9));
     out << line;
   }
   result.device_ms = total.ms;
@@ -215,14 +218,14 @@ TrainStepBenchResult run_train_step_bench(const vk::ContextOptions& device, cons
   // Idle against the profiled step's own wall time: timestamps after every dispatch serialise them, so
   // its device time is not comparable with the unprofiled step's wall.
   result.idle_share = std::max(0.0, 1.0 - total.ms / std::max(profiled_ms, 1e-9));
-  std::snprintf(
-      line, sizeof line,
-      "%-48s %10.1f %11zu %s\n\nstep: %.1f ms wall (median, profiler off); the profiled step: %.1f ms "
-      "wall, %.1f ms device time in %zu dispatches: the device is idle %.1f%% of it (host work, "
-      "waits, transfers)\n",
-      "total", total.ms, total.dispatches,
-      total.ms > 0 ? fmt("%10.2f", total.flops / (total.ms * 1e6)).c_str() : "         -", result.step_ms,
-      profiled_ms, total.ms, total.dispatches, 100.0 * result.idle_share);
+  std::snprintf(line, sizeof line,
+                "%-48s %10.1f %11zu %9.2f %8.3f %s\n(GFLOP and GB: what the dispatches declare)\n\nstep: "
+                "%.1f ms wall (median, profiler off); the profiled step: %.1f ms "
+                "wall, %.1f ms device time in %zu dispatches: the device is idle %.1f%% of it (host work, "
+                "waits, transfers)\n",
+                "total", total.ms, total.dispatches, total.flops * 1e-9, total.bytes * 1e-9,
+                total.ms > 0 ? fmt("%10.2f", total.flops / (total.ms * 1e6)).c_str() : "         -",
+                result.step_ms, profiled_ms, total.ms, total.dispatches, 100.0 * result.idle_share);
   out << line;
   if (o.top_ops > 0) {
     std::vector<vk::ProfileRow> table = profiler.table(vk::ProfileGroup::op);
