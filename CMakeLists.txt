@@ -39,6 +39,11 @@ if(UNIPLANE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  # gcc's flow analysis under the sanitizers' instrumentation reports std::function inside std::regex as
+  # maybe-uninitialized (a known false positive of gcc 12 at -O1 with ASan); the plain -Werror build keeps it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(UNIPLANE_FUZZ_ENGINE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -12,3 +12,7 @@ find_package(Threads REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 target_link_libraries(uniplane_engine PRIVATE glslang::glslang glslang::SPIRV
                       glslang::glslang-default-resource-limits)
+# Debian's glslang is built without RTTI, so UBSan's vptr check cannot see its classes' typeinfo.
+if(UNIPLANE_SANITIZE)
+  set_source_files_properties(vk/shader_compiler.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()

@@ -27,7 +27,9 @@ foreach(_test IN LISTS _tests)
   if(_bench_includes)
     target_link_libraries(${_name} PRIVATE uniplane_bench)
   endif()
-  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60)
+  # Each test is labelled with its executable's name, so that a run of some executables (tools/sanitize.sh
+  # builds only those) can select them: ctest -L '^(gemm_test|...)$'.
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_name})
 endforeach()
 # Command-line tests (cli_*_test.cpp) run the built `uniplane` executable (tests/support/run_cli.h); so
 # do tests that make their fixtures with it (mesh_targets_test: `uniplane gt` on the shared sample).

@@ -225,7 +225,7 @@ const Pipeline& PipelineCache::get(const PipelineRequest& req) {
   std::vector<uint32_t> data;
   for (auto [id, v] : req.spec.values()) {
     const bool declared = std::any_of(mod.iface.spec_constants.begin(), mod.iface.spec_constants.end(),
-                                      [&](const SpecInfo& s) { return s.id == id; });
+                                      [&, id = id](const SpecInfo& s) { return s.id == id; });
     if (!declared) {
       vkDestroyPipelineLayout(ctx_.device(), p->layout, nullptr);
       vkDestroyDescriptorSetLayout(ctx_.device(), p->set_layout, nullptr);
