@@ -4,18 +4,7 @@
 #include "engine/nn/safetensors_values.h"
 #include "tests/fuzz/fuzz_support.h"
 
-namespace {
-
-template <typename F>
-void refused_or_ok(const std::string& source, F&& f) {
-  try {
-    f();
-  } catch (const uniplane::Error& e) {
-    uniplane::fuzz::require_names(e, source);
-  }
-}
-
-}  // namespace
+using uniplane::fuzz::refused_or_ok;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace nn = uniplane::nn;

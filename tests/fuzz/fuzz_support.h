@@ -27,6 +27,16 @@ void write_file(const std::filesystem::path& path, std::string_view bytes);
 // Aborts (a finding) unless the message of `e` names `source`: a refusal must say which file broke a rule.
 void require_names(const Error& e, const std::string& source);
 
+// Runs `f` (a reader on the input); a refusal must be an Error naming `source` (require_names).
+template <typename F>
+void refused_or_ok(const std::string& source, F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    require_names(e, source);
+  }
+}
+
 // The input as text (may hold any bytes, NUL included).
 inline std::string_view as_text(const uint8_t* data, size_t size) {
   return {reinterpret_cast<const char*>(data), size};
