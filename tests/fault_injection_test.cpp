@@ -27,6 +27,7 @@
 #include "host/training/fragment_targets.h"
 #include "host/training/losses.h"
 #include "tests/support/test_device.h"
+#include "tests/support/tiny_training.h"
 
 namespace uniplane {
 namespace {
@@ -77,11 +78,7 @@ std::vector<float> run_training_step(vk::Context& ctx) {
   const host::synth::SynthScene scene = host::synth::generate_scene(so.scene_seed);
   pipeline::PipelineModel model(pipeline::PipelineConfig::preset("tiny"));
   model.materialize(ctx, 7);
-  pipeline::RunOptions ro;
-  ro.mode = pipeline::PipelineMode::train;
-  ro.caps = {40, 96, 160};
-  ro.seed = 5;
-  ro.keep_by_truth = true;
+  const pipeline::RunOptions ro = test::teacher_forced_tiny_run();
   nn::AdamW adamw(model.arena(), nn::AdamWOptions{});
   nn::Tape tape(ctx);
   tape.track(model.arena());

@@ -34,6 +34,7 @@
 #include "host/pipeline/synth_fragment.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/test_device.h"
+#include "tests/support/tiny_training.h"
 
 namespace uniplane {
 namespace {
@@ -126,11 +127,7 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
     for (size_t i = 0; i < tq.size(); ++i) tq[i] = 0.1f * float(int(i % 7) - 3);
     in.track_queries = Tensor::from(ctx(), {2, model.config().decoder.hidden}, tq, "track_queries");
   }
-  pipeline::RunOptions ro;
-  ro.mode = pipeline::PipelineMode::train;
-  ro.caps = {40, 96, 160};
-  ro.seed = 5;
-  ro.keep_by_truth = true;
+  const pipeline::RunOptions ro = test::teacher_forced_tiny_run();
 
   nn::Tape tape(ctx());
   tape.track(model.arena());
@@ -358,11 +355,7 @@ TEST_F(Pipeline, PlaneCodeFeedsTheDecoderWithoutGradientIntoTheHeads) {
   const pipeline::FragmentInputs in = pipeline::synth_fragment(ctx(), so).inputs;
   pipeline::PipelineModel model(config);
   model.materialize(ctx(), 7);
-  pipeline::RunOptions ro;
-  ro.mode = pipeline::PipelineMode::train;
-  ro.caps = {40, 96, 160};
-  ro.seed = 5;
-  ro.keep_by_truth = true;
+  pipeline::RunOptions ro = test::teacher_forced_tiny_run();
   nn::Tape tape(ctx());
   tape.track(model.arena());
   const pipeline::FragmentOutputs y = pipeline::run_fragment(ctx(), model, in, ro, &tape);

@@ -20,6 +20,7 @@
 #include "host/training/fragment_targets.h"
 #include "host/training/losses.h"
 #include "tests/support/test_device.h"
+#include "tests/support/tiny_training.h"
 
 namespace uniplane {
 namespace {
@@ -59,11 +60,7 @@ TEST_F(TrainOverfit, OneFragmentLossFalls) {
   config.decoder.key_threshold = 1e-6;  // every finest voxel is a key, whatever the occupancy logits
   pipeline::PipelineModel model(config);
   model.materialize(ctx(), 7);
-  pipeline::RunOptions ro;
-  ro.mode = pipeline::PipelineMode::train;
-  ro.caps = {40, 96, 160};
-  ro.seed = 5;
-  ro.keep_by_truth = true;
+  const pipeline::RunOptions ro = test::teacher_forced_tiny_run();
   nn::AdamWOptions ao;
   ao.weight_decay = 0;
   ao.clip.max_norm = 5.0;  // PlanarRecon's clipping

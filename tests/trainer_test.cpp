@@ -49,6 +49,14 @@ TEST(TrainConfig, RoundTripsAndNamesBadFields) {
             }).find("unknown field \"stepz\""),
             std::string::npos);
   EXPECT_NE(error_of([] {
+              tr::TrainConfig::from_json({{"loss", {{"dicee", 1}}}}, "x.json");
+            }).find("x.json loss: unknown field \"dicee\""),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              tr::TrainConfig::from_json({{"augment", {{"contrast", true}}}}, "x.json");
+            }).find("\"contrast\" must be a number"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
               tr::TrainConfig::from_json({{"steps", 0}}, "x.json");
             }).find("\"steps\""),
             std::string::npos);

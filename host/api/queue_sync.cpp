@@ -1,6 +1,7 @@
 #include "host/api/queue_sync.h"
 
 #include <cstring>
+#include <string>
 
 #include "engine/tensor.h"
 #include "engine/vk/buffer.h"
@@ -29,54 +30,50 @@ QueueSync::~QueueSync() {
   vkDestroyCommandPool(ctx_.device(), pool_, nullptr);
 }
 
-void QueueSync::submit_and_wait(VkCommandBuffer cmd, const std::vector<TimelineValue>& waits) {
-  std::vector<VkSemaphore> sems;
-  std::vector<uint64_t> values;
-  std::vector<VkPipelineStageFlags> stages;
-  for (const TimelineValue& w : waits) {
-    sems.push_back(w.semaphore);
-    values.push_back(w.value);
-    stages.push_back(VK_PIPELINE_STAGE_ALL_COMMANDS_BIT);
-  }
+void QueueSync::submit_and_wait(VkCommandBuffer cmd, const std::vector<TimelineValue>& waits,
+                                const std::vector<TimelineValue>& signals, const std::string& what) {
+  std::vector<VkSemaphore> wait_sems, signal_sems;
+  std::vector<uint64_t> wait_values, signal_values;
+  for (const TimelineValue& w : waits) wait_sems.push_back(w.semaphore), wait_values.push_back(w.value);
+  for (const TimelineValue& s : signals) signal_sems.push_back(s.semaphore), signal_values.push_back(s.value);
+  // The app's work may be anywhere in its pipeline: wait before every stage.
+  const std::vector<VkPipelineStageFlags> stages(waits.size(), VK_PIPELINE_STAGE_ALL_COMMANDS_BIT);
   VkTimelineSemaphoreSubmitInfo ti{VK_STRUCTURE_TYPE_TIMELINE_SEMAPHORE_SUBMIT_INFO};
-  ti.waitSemaphoreValueCount = uint32_t(values.size());
-  ti.pWaitSemaphoreValues = values.data();
+  ti.waitSemaphoreValueCount = uint32_t(wait_values.size());
+  ti.pWaitSemaphoreValues = wait_values.data();
+  ti.signalSemaphoreValueCount = uint32_t(signal_values.size());
+  ti.pSignalSemaphoreValues = signal_values.data();
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.pNext = &ti;
-  si.waitSemaphoreCount = uint32_t(sems.size());
-  si.pWaitSemaphores = sems.data();
+  si.waitSemaphoreCount = uint32_t(wait_sems.size());
+  si.pWaitSemaphores = wait_sems.data();
   si.pWaitDstStageMask = stages.data();
+  si.signalSemaphoreCount = uint32_t(signal_sems.size());
+  si.pSignalSemaphores = signal_sems.data();
   si.commandBufferCount = cmd ? 1 : 0;
   si.pCommandBuffers = &cmd;
   UP_VK(vkResetFences(ctx_.device(), 1, &fence_), "resetting the reconstructor's fence");
-  UP_VK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "submitting the reconstructor's wait for the app");
-  std::string what = "waiting for the app's timeline semaphores";
-  for (const TimelineValue& w : waits) {
-    what += ", value ";
-    what += std::to_string(w.value);
-  }
+  UP_VK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), what);
   ctx_.wait_for_fence(fence_, what);
 }
 
+namespace {
+
+std::string waiting_for(const std::vector<TimelineValue>& waits) {
+  std::string what = "waiting for the app's timeline semaphores";
+  for (const TimelineValue& w : waits) what += ", value " + std::to_string(w.value);
+  return what;
+}
+
+}  // namespace
+
 void QueueSync::wait(const std::vector<TimelineValue>& waits) {
-  if (!waits.empty()) submit_and_wait(VK_NULL_HANDLE, waits);
+  if (!waits.empty()) submit_and_wait(VK_NULL_HANDLE, waits, {}, waiting_for(waits));
 }
 
 void QueueSync::signal(const std::vector<TimelineValue>& signals) {
-  if (signals.empty()) return;
-  std::vector<VkSemaphore> sems;
-  std::vector<uint64_t> values;
-  for (const TimelineValue& s : signals) sems.push_back(s.semaphore), values.push_back(s.value);
-  VkTimelineSemaphoreSubmitInfo ti{VK_STRUCTURE_TYPE_TIMELINE_SEMAPHORE_SUBMIT_INFO};
-  ti.signalSemaphoreValueCount = uint32_t(values.size());
-  ti.pSignalSemaphoreValues = values.data();
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.pNext = &ti;
-  si.signalSemaphoreCount = uint32_t(sems.size());
-  si.pSignalSemaphores = sems.data();
-  UP_VK(vkResetFences(ctx_.device(), 1, &fence_), "resetting the reconstructor's fence");
-  UP_VK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "signalling the app's timeline semaphores");
-  ctx_.wait_for_fence(fence_, "signalling the app's timeline semaphores");
+  if (!signals.empty())
+    submit_and_wait(VK_NULL_HANDLE, {}, signals, "signalling the app's timeline semaphores");
 }
 
 std::vector<uint8_t> QueueSync::read_buffer(VkBuffer buffer, VkDeviceSize offset, size_t bytes,
@@ -110,7 +107,7 @@ std::vector<uint8_t> QueueSync::read_buffer(VkBuffer buffer, VkDeviceSize offset
       VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0,
       1, &mb, 0, nullptr, 0, nullptr);
   UP_VK(vkEndCommandBuffer(cmd), "copying a frame from the app's buffer");
-  submit_and_wait(cmd, waits);
+  submit_and_wait(cmd, waits, {}, "copying a frame from the app's buffer, " + waiting_for(waits));
   const std::vector<uint32_t> words = staging.download<uint32_t>();
   std::vector<uint8_t> out(bytes);
   std::memcpy(out.data(), words.data(), bytes);

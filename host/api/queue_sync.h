@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/vk/context.h"
@@ -31,7 +32,10 @@ class QueueSync {
                                    const std::vector<TimelineValue>& waits);
 
  private:
-  void submit_and_wait(VkCommandBuffer cmd, const std::vector<TimelineValue>& waits);
+  // One batch (cmd may be null) that waits for `waits` before every stage and signals `signals` after;
+  // returns when it has completed. `what` names it in errors.
+  void submit_and_wait(VkCommandBuffer cmd, const std::vector<TimelineValue>& waits,
+                       const std::vector<TimelineValue>& signals, const std::string& what);
 
   vk::Context& ctx_;
   VkCommandPool pool_ = VK_NULL_HANDLE;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <vector>
 
 #include "engine/util/error.h"
 #include "host/synth/scene_writer.h"
@@ -41,8 +42,7 @@ void read(const nlohmann::json& j, const std::string& source, const char* key, T
   v = e.get<T>();
 }
 
-void check_fields(const nlohmann::json& j, const std::string& source,
-                  std::initializer_list<const char*> known) {
+void check_fields(const nlohmann::json& j, const std::string& source, const std::vector<const char*>& known) {
   if (!j.is_object()) throw Error(source + ": must be a JSON object");
   for (const auto& [key, value] : j.items()) {
     bool found = false;
@@ -55,46 +55,60 @@ void check_fields(const nlohmann::json& j, const std::string& source,
   }
 }
 
+// A section of named scalar fields, each listed once by its visitor (JSON name, member), so writing, the
+// unknown-field check and reading cannot drift apart.
+template <typename T, typename Visit>
+nlohmann::json section_json(const T& o, Visit visit) {
+  nlohmann::json j = nlohmann::json::object();
+  visit(o, [&](const char* key, const auto& v) { j[key] = v; });
+  return j;
+}
+
+template <typename T, typename Visit>
+T section_from(const nlohmann::json& j, const std::string& source, T o, Visit visit) {
+  std::vector<const char*> known;
+  visit(o, [&](const char* key, auto&) { known.push_back(key); });
+  check_fields(j, source, known);
+  visit(o, [&](const char* key, auto& v) { read(j, source, key, v); });
+  return o;
+}
+
+const auto augment_fields = [](auto& a, auto&& field) {
+  field("enabled", a.enabled);
+  field("max_yaw_deg", a.max_yaw_deg);
+  field("max_shift_m", a.max_shift_m);
+  field("brightness", a.brightness);
+  field("contrast", a.contrast);
+  field("saturation", a.saturation);
+};
+
+const auto loss_fields = [](auto& l, auto&& field) {
+  field("occupancy", l.occupancy_weight);
+  field("occupancy_pos_factor", l.occupancy_pos_factor);
+  field("normal", l.normal_weight);
+  field("offset", l.offset_weight);
+  field("center", l.center_weight);
+  field("class", l.class_weight);
+  field("mask", l.mask_weight);
+  field("dice", l.dice_weight);
+  field("no_object", l.no_object_weight);
+  field("match_samples", l.match.num_samples);
+};
+
 nlohmann::json augment_json(const AugmentOptions& a) {
-  return {{"enabled", a.enabled},       {"max_yaw_deg", a.max_yaw_deg}, {"max_shift_m", a.max_shift_m},
-          {"brightness", a.brightness}, {"contrast", a.contrast},       {"saturation", a.saturation}};
+  return section_json(a, augment_fields);
 }
 
 AugmentOptions augment_from(const nlohmann::json& j, const std::string& source) {
-  check_fields(j, source, {"enabled", "max_yaw_deg", "max_shift_m", "brightness", "contrast", "saturation"});
-  AugmentOptions a;
-  read(j, source, "enabled", a.enabled);
-  read(j, source, "max_yaw_deg", a.max_yaw_deg);
-  read(j, source, "max_shift_m", a.max_shift_m);
-  read(j, source, "brightness", a.brightness);
-  read(j, source, "contrast", a.contrast);
-  read(j, source, "saturation", a.saturation);
-  return a;
+  return section_from(j, source, AugmentOptions{}, augment_fields);
 }
 
 nlohmann::json loss_json(const LossOptions& l) {
-  return {{"occupancy", l.occupancy_weight}, {"occupancy_pos_factor", l.occupancy_pos_factor},
-          {"normal", l.normal_weight},       {"offset", l.offset_weight},
-          {"center", l.center_weight},       {"class", l.class_weight},
-          {"mask", l.mask_weight},           {"dice", l.dice_weight},
-          {"no_object", l.no_object_weight}, {"match_samples", l.match.num_samples}};
+  return section_json(l, loss_fields);
 }
 
 LossOptions loss_from(const nlohmann::json& j, const std::string& source) {
-  check_fields(j, source,
-               {"occupancy", "occupancy_pos_factor", "normal", "offset", "center", "class", "mask", "dice",
-                "no_object", "match_samples"});
-  LossOptions l;
-  read(j, source, "occupancy", l.occupancy_weight);
-  read(j, source, "occupancy_pos_factor", l.occupancy_pos_factor);
-  read(j, source, "normal", l.normal_weight);
-  read(j, source, "offset", l.offset_weight);
-  read(j, source, "center", l.center_weight);
-  read(j, source, "class", l.class_weight);
-  read(j, source, "mask", l.mask_weight);
-  read(j, source, "dice", l.dice_weight);
-  read(j, source, "no_object", l.no_object_weight);
-  read(j, source, "match_samples", l.match.num_samples);
+  LossOptions l = section_from(j, source, LossOptions{}, loss_fields);
   l.match.class_weight = l.class_weight;
   l.match.mask_weight = l.mask_weight;
   l.match.dice_weight = l.dice_weight;
