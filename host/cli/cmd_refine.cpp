@@ -161,6 +161,17 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--area-prior", o.area_prior,
                   "Inward pull on the boundary, relative to its photometric gradient")
       ->capture_default_str();
+  cmd->add_flag(
+      "--mlp", o.mlp,
+      "Boundary and colour as the MLPs f_b(θ), f_c(θ, r) on Fourier features, fitted to the initial "
+      "samples, instead of the raw radii and texels");
+  cmd->add_option("--mlp-fit-steps", o.mlp_fit.steps, "Adam steps fitting the MLPs before refinement")
+      ->capture_default_str();
+  cmd->add_option("--lr-mlp", o.lr_mlp, "AdamW step of the MLP weights")->capture_default_str();
+  cmd->add_option("--mlp-boundary-freqs", o.mlp_shape.boundary_freqs, "Angle frequencies of f_b")
+      ->capture_default_str();
+  cmd->add_option("--mlp-colour-freqs", o.mlp_shape.colour_freqs, "Angle frequencies of f_c")
+      ->capture_default_str();
   cmd->callback([a, &g] {
     a->refine.lr_normal = a->refine.lr_offset;
     const host::Scene scene = host::read_scene(a->scene, {});
@@ -200,7 +211,14 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
                              {"psnr_heldout_after", r.psnr_after},
                              {"train_mse_before", r.train_loss_before},
                              {"train_mse_after", r.train_loss_after},
+                             {"model", a->refine.mlp ? "mlp" : "samples"},
                              {"frame", "input world (the pose files' frame)"}};
+    if (a->refine.mlp)
+      report["mlp_fit"] = {{"radius_rms_m", r.mlp_fit.radius_rms},
+                           {"radius_rms_least_squares_m", r.mlp_fit.radius_rms_lsq},
+                           {"colour_rms", r.mlp_fit.colour_rms},
+                           {"colour_rms_least_squares", r.mlp_fit.colour_rms_lsq},
+                           {"psnr_heldout_fitted", r.psnr_mlp_init}};
     std::cout << "held-out PSNR " << r.psnr_before << " -> " << r.psnr_after << " dB (" << r.steps
               << " steps, best " << r.best_step << ")\n";
     if (truth) {

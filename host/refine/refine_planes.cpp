@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <ostream>
 #include <string>
 
 #include "engine/nn/functional.h"
 #include "engine/nn/functional_raster.h"
+#include "engine/nn/optimizer.h"
 #include "engine/nn/tape.h"
 #include "engine/util/error.h"
 #include "engine/vk/recorder.h"
@@ -164,7 +166,21 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   progress << "refine: " << p.planes() << " planes, " << res.train_views.size() << " training + "
            << res.val_views.size() << " held-out frames at " << views.width << "x" << views.height
            << ", held-out PSNR " << res.psnr_before << " dB\n";
-  double best = res.psnr_before;
+  std::unique_ptr<PlaneMlp> mlp;
+  std::unique_ptr<nn::AdamW> mlp_adam;
+  if (o.mlp) {
+    mlp = std::make_unique<PlaneMlp>(ctx, p.planes(), o.model, o.mlp_shape);
+    mlp->materialize(ctx, 1);
+    res.mlp_fit = fit_plane_mlp(ctx, *mlp, p, o.mlp_fit);
+    read_plane_mlp(ctx, *mlp, p);
+    project_plane_params(p);
+    res.psnr_mlp_init = val_psnr(p);
+    mlp_adam = std::make_unique<nn::AdamW>(mlp->arena(), nn::AdamWOptions{.weight_decay = 0});
+    progress << "refine: MLPs fitted to the initial boundary (RMS " << res.mlp_fit.radius_rms
+             << " m) and texture (RMS " << res.mlp_fit.colour_rms << "), held-out PSNR " << res.psnr_mlp_init
+             << " dB\n";
+  }
+  double best = o.mlp ? res.psnr_mlp_init : res.psnr_before;
   PlaneParams best_p = p;
   int since_best = 0;
   AdamState an, ad, ac, ar, at;
@@ -176,7 +192,7 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
     std::vector<int> batch;
     for (int b = 0; b < o.batch_views; ++b)
       batch.push_back(res.train_views[cursor++ % res.train_views.size()]);
-    const ops::RasterPlanes planes = upload_plane_params(ctx, p);
+    ops::RasterPlanes planes = upload_plane_params(ctx, p);
     const Tensor target = Tensor::from(ctx, {int64_t(batch.size()), views.height, views.width, 3},
                                        views.images_of(batch), "refine.target");
     nn::Tape tape(ctx);
@@ -185,20 +201,29 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
       tape.track(planes.offsets);
       tape.track(planes.centres);
     }
-    if (o.refine_boundary) tape.track(planes.radii);
-    tape.track(planes.colours);
     vk::Recorder rec(ctx);
+    if (mlp) {
+      tape.track(mlp->arena());
+      mlp->zero_grad(rec);
+      const PlaneMlp::Fields f = mlp->forward(rec, &tape);
+      planes.radii = f.radii;
+      planes.colours = f.colours;
+    } else {
+      if (o.refine_boundary) tape.track(planes.radii);
+      tape.track(planes.colours);
+    }
     const nn::RasterRender out = nn::plane_raster(rec, &tape, views.cameras(ctx, batch), planes,
                                                   {.tau = o.tau, .background = res.background});
     const Tensor loss = nn::mse_loss(rec, &tape, out.colour, target);
     tape.backward(rec, loss);
-    rec.submit_and_wait();
-    const auto grad = [&](const Tensor& t) { return tape.find_grad(t)->download<float>(); };
     // Cosine decay of every step size to final_lr_fraction of it over max_steps.
     const double decay =
         o.final_lr_fraction +
         (1 - o.final_lr_fraction) * 0.5 *
             (1 + std::cos(std::numbers::pi * double(step - 1) / double(std::max(1, o.max_steps - 1))));
+    if (mlp) mlp_adam->step(rec, decay * o.lr_mlp);
+    rec.submit_and_wait();
+    const auto grad = [&](const Tensor& t) { return tape.find_grad(t)->download<float>(); };
     if (o.refine_geometry) {
       // The plane as (n, h) about its initial centre c0: n·(x - c0) + h = 0, h = d + n·c0, so a step of n
       // turns the plane about its own centre instead of about the point nearest the world origin
@@ -222,7 +247,7 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
       }
       ac.step(p.centres, grad(planes.centres), decay * o.lr_centre, o.beta1, o.beta2, step);
     }
-    if (o.refine_boundary) {
+    if (o.refine_boundary && !mlp) {
       // The area prior: an inward pull on every radius, area_prior times the radii's mean photometric
       // gradient magnitude, so boundaries that no pixel supports (hidden behind nearer planes, or
       // explained by a texture that copies the neighbour's colour) shrink instead of drifting.
@@ -233,9 +258,11 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
       for (float& x : g) x += float(o.area_prior * mean_abs);
       ar.step(p.radii, g, decay * o.lr_radii, o.beta1, o.beta2, step);
     }
-    at.step(p.texture, grad(planes.colours), decay * o.lr_texture, o.beta1, o.beta2, step);
+    if (!mlp) at.step(p.texture, grad(planes.colours), decay * o.lr_texture, o.beta1, o.beta2, step);
+    const bool eval = step % o.eval_every == 0 || step == o.max_steps;
+    if (mlp && eval) read_plane_mlp(ctx, *mlp, p);  // the fields' samples, for the render and the export
     project_plane_params(p);
-    if (step % o.eval_every == 0 || step == o.max_steps) {
+    if (eval) {
       const double v = val_psnr(p);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       progress << "refine: step " << step << "/" << o.max_steps << "  train MSE " << loss.download<float>()[0]

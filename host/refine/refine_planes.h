@@ -12,6 +12,7 @@
 
 #include "host/io/scene.h"
 #include "host/planes/plane_set.h"
+#include "host/refine/plane_mlp.h"
 #include "host/refine/plane_params.h"
 #include "host/refine/refine_views.h"
 
@@ -34,6 +35,13 @@ struct RefineOptions {
   bool refine_geometry = true;  // n, d, centres
   bool refine_boundary = true;  // radii
   bool init_texture_from_frames = true;
+  // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
+  // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
+  // samples; the area prior does not apply to them.
+  bool mlp = false;
+  PlaneMlpShape mlp_shape;
+  PlaneMlpFitOptions mlp_fit;
+  double lr_mlp = 1e-3;
 };
 
 struct RefineResult {
@@ -44,6 +52,8 @@ struct RefineResult {
   double psnr_before = 0, psnr_after = 0;  // held-out frames, working resolution
   double train_loss_before = 0, train_loss_after = 0;
   int steps = 0, best_step = 0;
+  PlaneMlpFit mlp_fit;       // with options.mlp: how well the MLPs reproduce the initial radii and texture
+  double psnr_mlp_init = 0;  // and the held-out PSNR of that fit
 };
 
 // `aligned` is in the scene's z-up world. Throws Error naming the scene on bad options or no usable plane.
