@@ -1,12 +1,15 @@
 // `uniplane reconstruct` through the real executable on a tiny `uniplane synth` room with the tiny
 // network: a folder gets every file, the previews (plan view and three keyframe overlays) and, with
 // --online, the plane set after each fragment; a .glb / .ply / .json OUT gets just that file; --weights
-// loads a checkpoint (its config from the metadata); without weights and without a bundled model it
+// loads a checkpoint (its config from the metadata); --refine refines the planes against the frames (in
+// the input's world frame, textured glb, PSNR in run.json); without weights and without a bundled model it
 // warns loudly; a missing scene fails with its name and writes nothing.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -101,6 +104,43 @@ TEST_F(CliReconstruct, FolderWithPreviewsAndOnlineUpdates) {
   ASSERT_EQ(last.planes.size(), set.planes.size());
   for (size_t i = 0; i < set.planes.size(); ++i) EXPECT_EQ(last.planes[i].id, set.planes[i].id);
   EXPECT_TRUE(fs::is_regular_file(online + "/planes_mesh.ply"));
+}
+
+// The refined planes stay near the unrefined ones, plane by plane (so both are in the same, input world
+// frame), the glb carries their textures and run.json the held-out PSNR before and after.
+TEST_F(CliReconstruct, RefineStageWritesRefinedTexturedPlanes) {
+  const std::string plain = *dir_ / "unrefined", refined = *dir_ / "refined";
+  const auto a = reconstruct(plain, " --random-weights --max-fragments 2 --no-previews");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b = reconstruct(refined,
+                             " --random-weights --max-fragments 2 --no-previews --refine "
+                             "--refine-steps 10 --refine-frames 8 --refine-width 48");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_FALSE(test::has_validation_message(b.output)) << b.output;
+  EXPECT_NE(b.output.find("refine: held-out PSNR"), std::string::npos) << b.output;
+  const host::PlaneSet before = host::read_planes_json(plain + "/planes.json");
+  const host::PlaneSet after = host::read_planes_json(refined + "/planes.json");
+  ASSERT_FALSE(before.planes.empty());
+  ASSERT_EQ(after.planes.size(), before.planes.size());
+  for (const host::Plane& q : after.planes) {
+    const auto it = std::find_if(before.planes.begin(), before.planes.end(),
+                                 [&](const host::Plane& p) { return p.id == q.id; });
+    ASSERT_NE(it, before.planes.end()) << "plane " << q.id;
+    EXPECT_GT(q.normal.normalized().dot(it->normal.normalized()), std::cos(5.0 * M_PI / 180.0)) << q.id;
+    EXPECT_NEAR(q.offset, it->offset, 0.1) << q.id;
+  }
+  const auto glb = host::load_glb(refined + "/planes.glb");
+  EXPECT_EQ(glb.meshes.size(), after.planes.size());
+  EXPECT_GE(glb.images.size(), 1u);
+  for (const char* f : {"planes_mesh.ply", "planes.png"})
+    EXPECT_TRUE(fs::is_regular_file(fs::path(refined) / f));
+  const nlohmann::json run = read_json(refined + "/run.json");
+  const nlohmann::json& r = run.at("refine");
+  EXPECT_EQ(r.at("planes_refined").get<size_t>(), after.planes.size());
+  EXPECT_EQ(r.at("steps").get<int>(), 10);
+  EXPECT_GT(r.at("psnr_heldout_before").get<double>(), 5.0);
+  EXPECT_GE(r.at("psnr_heldout_after").get<double>(), r.at("psnr_heldout_before").get<double>());
+  EXPECT_FALSE(read_json(plain + "/run.json").contains("refine"));
 }
 
 TEST_F(CliReconstruct, OneFileOfTheAskedFormat) {

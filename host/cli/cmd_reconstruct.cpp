@@ -2,22 +2,30 @@
 // folder (planes.json, planes.glb, planes_mesh.ply, planes.png, run.json and the previews plan.png and
 // keyframe_<id>.png) or one file OUT.glb / OUT.ply / OUT.json (just that format). The weights are --weights,
 // else the bundled model (pipeline::default_weights_path()), else random with a loud warning. A progress
-// line per fragment with its ETA; --online DIR rewrites the plane set there after every fragment.
+// line per fragment with its ETA; --online DIR rewrites the plane set there after every fragment. --refine
+// refines the reconstructed planes against the video (host/refine/refine_stage.h) before they are written:
+// planes.json and planes_mesh.ply hold the refined planes, planes.glb them textured, run.json "refine" the
+// held-out PSNR before and after.
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/util/error.h"
 #include "host/cli/commands.h"
 #include "host/cli/network_options.h"
+#include "host/export/glb_writer.h"
 #include "host/export/plane_file.h"
 #include "host/gt/plane_outputs.h"
 #include "host/pipeline/default_weights.h"
 #include "host/pipeline/reconstruction_previews.h"
 #include "host/pipeline/scene_reconstruction.h"
+#include "host/refine/refine_stage.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::cli {
@@ -29,6 +37,8 @@ struct ReconstructArgs {
   std::string out, online, previews;
   bool no_previews = false;
   int preview_keyframes = 3;
+  bool refine = false;
+  host::RefineOptions refine_options;
 };
 
 std::string seconds(double s) {
@@ -59,15 +69,36 @@ void run_reconstruct(ReconstructArgs a, const GlobalOptions& g) {
 
   vk::Context ctx(context_options(g));
   const std::unique_ptr<pipeline::PipelineModel> model = load_model(ctx, a.net);
-  const pipeline::SceneReconstruction r = pipeline::reconstruct_scene(ctx, *model, sp, o);
+  pipeline::SceneReconstruction r = pipeline::reconstruct_scene(ctx, *model, sp, o);
+  std::optional<host::PlaneSet> textured;
+  nlohmann::json refine_report;
+  if (a.refine) {
+    // A reconstruction without a plane to refine is still a result: say so and write it unrefined.
+    try {
+      host::RefinedPlanes refined = host::refine_in_input_world(ctx, sp.scene, r.planes, r.world_from_input,
+                                                                a.refine_options, std::cout);
+      r.planes = std::move(refined.plain);
+      textured = std::move(refined.textured);
+      refine_report = std::move(refined.report);
+      std::cout << "refine: held-out PSNR " << refine_report.at("psnr_heldout_before").get<double>() << " -> "
+                << refine_report.at("psnr_heldout_after").get<double>() << " dB\n";
+    } catch (const Error& e) {
+      std::cout << "refine: skipped: " << e.what() << "\n";
+      refine_report = {{"skipped", e.what()}};
+    }
+  }
   std::string wrote;
   if (one_file) {
-    host::write_plane_file(a.out, r.planes);
+    std::string ext = std::filesystem::path(a.out).extension().string();
+    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    host::write_plane_file(a.out, textured && ext == ".glb" ? *textured : r.planes);
     wrote = a.out;
   } else {
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const pipeline::ReconstructionFiles files =
-        pipeline::write_reconstruction(a.out, r, run_fields("reconstruct", a.net, *model, total_s));
+    nlohmann::json fields = run_fields("reconstruct", a.net, *model, total_s);
+    if (a.refine) fields["refine"] = refine_report;
+    const pipeline::ReconstructionFiles files = pipeline::write_reconstruction(a.out, r, fields);
+    if (textured) host::write_glb(files.planes_glb, *textured);
     wrote = files.planes_json + ", " + files.planes_glb + ", " + files.planes_mesh +
             (files.planes_png.empty() ? std::string() : ", " + files.planes_png) + ", " + files.run_json;
   }
@@ -102,6 +133,16 @@ void add_reconstruct_command(CLI::App& app, GlobalOptions& g) {
                   "Folder for plan.png and the keyframe overlays (default: OUT when it is a folder)");
   cmd->add_flag("--no-previews", a->no_previews, "No preview pictures");
   cmd->add_option("--preview-keyframes", a->preview_keyframes, "Keyframes to overlay the planes on")
+      ->capture_default_str();
+  cmd->add_flag("--refine", a->refine,
+                "Refine the planes by differentiable rasterization against the video before writing them "
+                "(textured planes.glb; PSNR in run.json)");
+  cmd->add_flag("--refine-mlp", a->refine_options.mlp, "Refine through the boundary and colour MLPs");
+  cmd->add_option("--refine-steps", a->refine_options.max_steps, "Most refinement steps")
+      ->capture_default_str();
+  cmd->add_option("--refine-width", a->refine_options.width, "Refinement's working image width")
+      ->capture_default_str();
+  cmd->add_option("--refine-frames", a->refine_options.frames, "Frames refinement uses")
       ->capture_default_str();
   cmd->callback([a, &g] {
     check_network_options(a->net);
