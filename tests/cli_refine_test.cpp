@@ -2,7 +2,8 @@
 // faces, a 7-Scenes folder whose world is not z-up, so the reader aligns it): planes.json written from
 // the room's true faces comes back in the input's own frame (unperturbed planes stay where they are), a
 // perturbed start gains held-out PSNR and comes closer to the truth in boundary IoU, F-score and VOI
-// against the true plane mesh are reported, every output file is written, and bad input fails with a
+// against the true plane mesh are reported, every output file is written, --mlp refines through the
+// boundary and colour MLPs (fitted to the start, reported in refine.json), and bad input fails with a
 // message naming the file.
 #include <gtest/gtest.h>
 
@@ -99,6 +100,24 @@ TEST_F(CliRefine, KeepsTheInputFrameAndImprovesAPerturbedStart) {
   EXPECT_GT(j["errors_after"]["boundary_iou_area_weighted"].get<double>(),
             j["errors_before"]["boundary_iou_area_weighted"].get<double>())
       << j.dump(1);
+}
+
+// Through the MLP fields: fitted closely to the perturbed start, then the held-out PSNR rises.
+TEST_F(CliRefine, RefinesThroughTheMlps) {
+  const auto r =
+      run_cli(UNIPLANE_CLI, refine("mlp", "--perturb --mlp --mlp-fit-steps 100 --steps 40 --eval-every 20"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
+  EXPECT_NE(r.output.find("refine: MLPs fitted"), std::string::npos) << r.output;
+  std::ifstream in(*dir_ / "mlp/refine.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["model"], "mlp");
+  EXPECT_LT(j["mlp_fit"]["radius_rms_m"].get<double>(), 0.03) << j.dump(1);
+  EXPECT_LT(j["mlp_fit"]["colour_rms"].get<double>(), 0.05) << j.dump(1);
+  EXPECT_GT(j["psnr_heldout_after"].get<double>(), j["psnr_heldout_before"].get<double>() + 1.0) << j.dump(1);
+  const host::PlaneSet set = host::read_planes_json(*dir_ / "mlp/planes.json");
+  EXPECT_EQ(set.planes.size(), planes_.planes.size());
+  EXPECT_EQ(host::load_glb(*dir_ / "mlp/planes.glb").textures.size(), planes_.planes.size());
 }
 
 TEST_F(CliRefine, BadInputFails) {
