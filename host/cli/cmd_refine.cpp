@@ -161,6 +161,11 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--area-prior", o.area_prior,
                   "Inward pull on the boundary, relative to its photometric gradient")
       ->capture_default_str();
+  cmd->add_option("--multiview", o.multiview,
+                  "Weight of the multi-view term on the geometry (frames warped through the planes); 0: off")
+      ->capture_default_str();
+  cmd->add_option("--multiview-blur", o.multiview_options.blur_px, "Its image blur (pixels)")
+      ->capture_default_str();
   cmd->add_flag(
       "--mlp", o.mlp,
       "Boundary and colour as the MLPs f_b(θ), f_c(θ, r) on Fourier features, fitted to the initial "

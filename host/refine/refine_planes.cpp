@@ -188,10 +188,18 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   const auto start = std::chrono::steady_clock::now();
   size_t cursor = 0;
   int step = 0;
+  std::unique_ptr<MultiViewConsistency> multiview;
+  if (o.multiview > 0 && o.refine_geometry && res.train_views.size() > 1)
+    multiview = std::make_unique<MultiViewConsistency>(views, o.multiview_options);
   for (step = 1; step <= o.max_steps; ++step) {
-    std::vector<int> batch;
-    for (int b = 0; b < o.batch_views; ++b)
-      batch.push_back(res.train_views[cursor++ % res.train_views.size()]);
+    std::vector<int> batch, partners;
+    for (int b = 0; b < o.batch_views; ++b) {
+      const size_t at = cursor++ % res.train_views.size();
+      batch.push_back(res.train_views[at]);
+      // The next training view, or the previous one on odd steps, so each pair is seen both ways.
+      const size_t n = res.train_views.size();
+      partners.push_back(res.train_views[step % 2 ? (at + n - 1) % n : (at + 1) % n]);
+    }
     ops::RasterPlanes planes = upload_plane_params(ctx, p);
     const Tensor target = Tensor::from(ctx, {int64_t(batch.size()), views.height, views.width, 3},
                                        views.images_of(batch), "refine.target");
@@ -229,6 +237,18 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
       // turns the plane about its own centre instead of about the point nearest the world origin
       // (dL/dn at fixed h = dL/dn - c0 dL/dd).
       std::vector<float> gn = grad(planes.normals), gd = grad(planes.offsets), h(size_t(p.planes()));
+      if (multiview) {
+        const auto ids = out.front_id.download<int32_t>();
+        const size_t per = size_t(views.height * views.width);
+        for (size_t b = 0; b < batch.size(); ++b) {
+          const std::vector<int32_t> id(ids.begin() + std::ptrdiff_t(per * b),
+                                        ids.begin() + std::ptrdiff_t(per * (b + 1)));
+          const auto term = multiview->evaluate(batch[b], partners[b], id, p);
+          const double w = o.multiview / double(batch.size());
+          for (size_t k = 0; k < gn.size(); ++k) gn[k] += float(w * term.dnormals[k]);
+          for (size_t k = 0; k < gd.size(); ++k) gd[k] += float(w * term.doffsets[k]);
+        }
+      }
       for (int64_t i = 0; i < p.planes(); ++i) {
         double nc = 0;
         for (int j = 0; j < 3; ++j) {

@@ -12,6 +12,7 @@
 
 #include "host/io/scene.h"
 #include "host/planes/plane_set.h"
+#include "host/refine/multiview_consistency.h"
 #include "host/refine/plane_mlp.h"
 #include "host/refine/plane_params.h"
 #include "host/refine/refine_views.h"
@@ -38,6 +39,10 @@ struct RefineOptions {
   // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
   // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
   // samples; the area prior does not apply to them.
+  // Weight of the multi-view term (host/refine/multiview_consistency.h) on n, d: each training view's
+  // pixels warped through their front plane into the next training view; 0: off.
+  double multiview = 0;
+  MultiViewOptions multiview_options;
   bool mlp = false;
   PlaneMlpShape mlp_shape;
   PlaneMlpFitOptions mlp_fit;

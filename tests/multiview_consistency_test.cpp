@@ -1,0 +1,97 @@
+// The multi-view term on the planes' geometry (host/refine/multiview_consistency.h): two views of a
+// textured plane rendered analytically; the term is smallest at the true plane, and its gradient to the
+// normal and offset matches central finite differences of its loss (odd image sizes, fixed pattern).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+#include "host/refine/multiview_consistency.h"
+
+namespace uniplane::host {
+namespace {
+
+constexpr int64_t kW = 41, kH = 31;
+
+// The true plane z = 3 (n = (0, 0, 1), d = -3) with a smooth colour pattern, seen by two cameras looking
+// along +z, the second 0.4 m to the right and turned 4° about y.
+RefineViews two_views() {
+  RefineViews v;
+  v.width = kW;
+  v.height = kH;
+  v.frames = {0, 1};
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(4.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d centres[2] = {{0, 0, 0}, {0.4, 0.05, 0}};
+  const Eigen::Matrix3d rots[2] = {Eigen::Matrix3d::Identity(), turn};
+  for (int c = 0; c < 2; ++c) {
+    for (float k : {40.0f, 40.0f, 20.0f, 15.0f}) v.intrinsics.push_back(k);
+    for (int r = 0; r < 4; ++r)
+      for (int k = 0; k < 4; ++k)
+        v.poses.push_back(r == 3 ? float(k == 3) : k == 3 ? float(centres[c][r]) : float(rots[c](r, k)));
+    for (int64_t y = 0; y < kH; ++y)
+      for (int64_t x = 0; x < kW; ++x) {
+        const Eigen::Vector3d dir =
+            rots[c] * Eigen::Vector3d((double(x) - 20) / 40, (double(y) - 15) / 40, 1);
+        const Eigen::Vector3d X = centres[c] + (3 - centres[c].z()) / dir.z() * dir;
+        v.images.push_back(float(0.5 + 0.3 * std::sin(9.1 * X.x()) * std::cos(7.3 * X.y())));
+        v.images.push_back(float(0.5 + 0.2 * std::cos(8.7 * X.x() + 5.9 * X.y())));
+        v.images.push_back(float(0.4 + 0.3 * std::sin(6.3 * X.x() - 8.9 * X.y())));
+      }
+  }
+  return v;
+}
+
+PlaneParams plane(double tilt_x, double tilt_y, double d) {
+  PlaneParams p;
+  p.ids = {0};
+  const Eigen::Vector3d n = Eigen::Vector3d(tilt_x, tilt_y, 1).normalized();
+  p.normals = {float(n.x()), float(n.y()), float(n.z())};
+  p.offsets = {float(d)};
+  return p;
+}
+
+TEST(MultiViewConsistency, SmallestAtTheTruthAndGradientMatchesFiniteDifferences) {
+  const RefineViews views = two_views();
+  const MultiViewConsistency mv(views, {.blur_px = 1.0, .truncate = 1.0});
+  const std::vector<int32_t> ids(size_t(kW * kH), 0);
+  const auto truth = mv.evaluate(0, 1, ids, plane(0, 0, -3));
+  const auto off = mv.evaluate(0, 1, ids, plane(0.04, -0.03, -3.3));
+  EXPECT_GT(truth.pixels, kW * kH / 2);
+  EXPECT_LT(truth.loss, 0.2 * off.loss);
+  // A gradient step moves the offset back toward -3 (d was too small: dL/dd < 0).
+  EXPECT_LT(off.doffsets[0], 0.0f);
+
+  const PlaneParams p = plane(0.04, -0.03, -3.3);
+  const auto at = mv.evaluate(0, 1, ids, p);
+  const double h = 2e-4;
+  const auto fd = [&](std::vector<float> PlaneParams::*field, size_t k) {
+    PlaneParams up = p, down = p;
+    (up.*field)[k] += float(h);
+    (down.*field)[k] -= float(h);
+    const double step = double((up.*field)[k]) - double((down.*field)[k]);
+    return (mv.evaluate(0, 1, ids, up).loss - mv.evaluate(0, 1, ids, down).loss) / step;
+  };
+  const double want_d = fd(&PlaneParams::offsets, 0);
+  EXPECT_NEAR(at.doffsets[0], want_d, 0.03 * std::abs(want_d));
+  for (size_t k = 0; k < 3; ++k) {
+    const double want = fd(&PlaneParams::normals, k);
+    EXPECT_NEAR(at.dnormals[k], want, 0.03 * std::abs(want) + 0.01 * std::abs(want_d)) << "n" << k;
+  }
+}
+
+TEST(MultiViewConsistency, PixelsWithoutAPlaneOrOutsideThePartnerAreSkipped) {
+  const RefineViews views = two_views();
+  const MultiViewConsistency mv(views, {});
+  const auto none = mv.evaluate(0, 1, std::vector<int32_t>(size_t(kW * kH), -1), plane(0, 0, -3));
+  EXPECT_EQ(none.pixels, 0);
+  EXPECT_EQ(none.loss, 0.0);
+  EXPECT_EQ(none.doffsets[0], 0.0f);
+  // A plane behind the cameras: no hit, nothing used.
+  const auto behind = mv.evaluate(0, 1, std::vector<int32_t>(size_t(kW * kH), 0), plane(0, 0, 3));
+  EXPECT_EQ(behind.pixels, 0);
+}
+
+}  // namespace
+}  // namespace uniplane::host
