@@ -164,6 +164,8 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--multiview", o.multiview,
                   "Weight of the multi-view term on the geometry (frames warped through the planes); 0: off")
       ->capture_default_str();
+  cmd->add_option("--multiview-stride", o.multiview_stride, "Training views between the warped pairs")
+      ->capture_default_str();
   cmd->add_option("--multiview-blur", o.multiview_options.blur_px, "Its image blur (pixels)")
       ->capture_default_str();
   cmd->add_flag(

@@ -196,9 +196,9 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
     for (int b = 0; b < o.batch_views; ++b) {
       const size_t at = cursor++ % res.train_views.size();
       batch.push_back(res.train_views[at]);
-      // The next training view, or the previous one on odd steps, so each pair is seen both ways.
-      const size_t n = res.train_views.size();
-      partners.push_back(res.train_views[step % 2 ? (at + n - 1) % n : (at + 1) % n]);
+      // multiview_stride training views later, or earlier on odd steps, so each pair is seen both ways.
+      const size_t n = res.train_views.size(), s = size_t(std::max(1, o.multiview_stride)) % n;
+      partners.push_back(res.train_views[step % 2 ? (at + n - s) % n : (at + s) % n]);
     }
     ops::RasterPlanes planes = upload_plane_params(ctx, p);
     const Tensor target = Tensor::from(ctx, {int64_t(batch.size()), views.height, views.width, 3},

@@ -40,8 +40,10 @@ struct RefineOptions {
   // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
   // samples; the area prior does not apply to them.
   // Weight of the multi-view term (host/refine/multiview_consistency.h) on n, d: each training view's
-  // pixels warped through their front plane into the next training view; 0: off.
+  // pixels warped through their front plane into the training view multiview_stride places later (or
+  // earlier, on odd steps); 0: off. A wider stride is a wider baseline: more parallax per metre of depth.
   double multiview = 0;
+  int multiview_stride = 3;
   MultiViewOptions multiview_options;
   bool mlp = false;
   PlaneMlpShape mlp_shape;
