@@ -177,9 +177,9 @@ PlaneMlpFit fit_plane_mlp(vk::Context& ctx, PlaneMlp& mlp, const PlaneParams& p,
       vk::Recorder rec(ctx);
       mlp.zero_grad(rec);
       const PlaneMlp::Fields f = mlp.forward(rec, &tape);
-      const Tensor lr_ = nn::mse_loss(rec, &tape, f.radii, target_r);
+      const Tensor loss_r = nn::mse_loss(rec, &tape, f.radii, target_r);
       const Tensor lc = nn::mse_loss(rec, &tape, f.colours, target_c);
-      const Tensor loss = nn::weighted_sum(rec, &tape, lr_, float(1.0 / (mean_r * mean_r)), lc, 1.0f);
+      const Tensor loss = nn::weighted_sum(rec, &tape, loss_r, float(1.0 / (mean_r * mean_r)), lc, 1.0f);
       tape.backward(rec, loss);
       // Cosine decay to a tenth.
       const double decay = 0.1 + 0.45 * (1 + std::cos(std::numbers::pi * double(step) / double(o.steps)));

@@ -34,17 +34,17 @@ struct RefineOptions {
   double beta1 = 0.9, beta2 = 0.999;
   float tau = 0.02f;            // boundary softness (m)
   bool refine_geometry = true;  // n, d, centres
-  bool refine_boundary = true;  // radii
+  bool refine_boundary = true;  // radii (the raw samples; with mlp every MLP weight is refined)
   bool init_texture_from_frames = true;
-  // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
-  // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
-  // samples; the area prior does not apply to them.
   // Weight of the multi-view term (host/refine/multiview_consistency.h) on n, d: each training view's
   // pixels warped through their front plane into the training view multiview_stride places later (or
   // earlier, on odd steps); 0: off. A wider stride is a wider baseline: more parallax per metre of depth.
   double multiview = 0;
   int multiview_stride = 3;
   MultiViewOptions multiview_options;
+  // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
+  // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
+  // samples; the area prior does not apply to them.
   bool mlp = false;
   PlaneMlpShape mlp_shape;
   PlaneMlpFitOptions mlp_fit;
