@@ -82,6 +82,7 @@ struct Scene {
     r.colours = widen(colours);
     r.tex_t = s.tex_t, r.tex_r = s.tex_r, r.texture_radius = widen(texture_radius);
     r.tau = options.tau, r.near = options.near, r.parallel_eps = options.parallel_eps;
+    r.depth_softness = options.depth_softness;
     for (int j = 0; j < 3; ++j) r.background[size_t(j)] = options.background[size_t(j)];
     return r;
   }
@@ -364,6 +365,59 @@ bool bit_identical(const std::vector<float>& a, const std::vector<float>& b) {
 
 // Repeats are bit-identical, and so is any chunking of the pixels (chunks hold whole 1024-pixel blocks,
 // so the summation order does not change); accumulation adds onto the given values.
+// The soft depth order (depth_softness γ = 0.1 m): the colour against the reference everywhere (it is
+// continuous in depth, so no pixel is ambiguous), and every gradient against central differences on
+// scenes whose tilted planes cross one another in view.
+TEST_F(PlaneRaster, SoftDepthOrderMatchesReferenceAndFiniteDifferences) {
+  uint64_t seed = 71;
+  for (const SceneShape& s :
+       {SceneShape{3, 23, 17, 5, 8}, SceneShape{1, 23, 37, 6, 6, 5, 3}, SceneShape{1, 17, 29, 17, 12}}) {
+    SCOPED_TRACE(::testing::Message()
+                 << s.views << " views " << s.width << "x" << s.height << " P" << s.planes << " K" << s.bins);
+    Scene sc = make_scene(s, seed++, 0.05f);
+    sc.options.depth_softness = 0.1f;
+    const DeviceScene d = upload(ctx(), sc);
+    const ops::RasterOutputs out{
+        Tensor::empty(ctx(), {s.views, s.height, s.width, 3}, DType::f32, "colour"), {}, {}};
+    nn::Rng rng(seed);
+    const auto wv = random_floats(rng, size_t(s.views * s.height * s.width * 3));
+    const Tensor w = Tensor::from(ctx(), {s.views, s.height, s.width, 3}, wv, "grad_colour");
+    ops::PlaneRasterGrads g;
+    std::vector<Tensor> grads;
+    for (const auto& p : kParams) {
+      grads.push_back(
+          Tensor::empty(ctx(), (d.planes.*p.device).shape(), DType::f32, std::string("d") + p.name));
+      (g.*p.grad) = {grads.back(), false};
+    }
+    vk::Recorder rec(ctx());
+    ops::plane_raster(rec, d.cameras, d.planes, out, sc.options);
+    ops::plane_raster_backward(rec, d.cameras, d.planes, w, g, sc.options);
+    rec.submit_and_wait();
+    ref::RasterScene rs = sc.reference();
+    const auto want = ref::plane_raster(rs);
+    EXPECT_TRUE(ref::all_close(out.colour.download<float>(), want.colour, 1e-4, 0));
+    size_t crossing = 0;  // pixels with two covering hits within 2γ in depth: the soft order is at work
+    ref::RasterScene hard = rs;
+    hard.depth_softness = 0;
+    const auto hard_image = ref::plane_raster(hard);
+    for (size_t i = 0; i < want.colour.size(); ++i)
+      crossing += std::abs(want.colour[i] - hard_image.colour[i]) > 1e-3;
+    EXPECT_GT(crossing, 10u);
+    const auto wd = widen(wv);
+    const auto loss = [&](const ref::RasterImage& im) {
+      double l = 0;
+      for (size_t i = 0; i < wd.size(); ++i) l += wd[i] * im.colour[i];
+      return l;
+    };
+    for (size_t k = 0; k < std::size(kParams); ++k) {
+      SCOPED_TRACE(kParams[k].name);
+      const auto fd = central_differences(rs, rs.*kParams[k].ref, loss);
+      EXPECT_GT(test::max_abs(fd), 1e-2);
+      EXPECT_TRUE(ref::all_close(grads[k].download<float>(), fd, 3e-4 * test::max_abs(fd), 1e-4));
+    }
+  }
+}
+
 TEST_F(PlaneRaster, BackwardIsDeterministicAndAccumulates) {
   const SceneShape s{3, 23, 37, 17, 9, 6, 3};  // 2553 pixels: three blocks, the last partial; textured
   const Scene sc = make_scene(s, 41, 0.05f);

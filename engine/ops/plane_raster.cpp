@@ -28,6 +28,7 @@ struct Push {
   float tau, near_t, parallel_eps;
   float bg_r, bg_g, bg_b;
   uint32_t tex_t, tex_r;
+  float depth_softness;
 };
 
 struct Shape {
@@ -85,6 +86,8 @@ Shape check_inputs(const RasterCameras& cam, const RasterPlanes& pl, const Plane
               " are supported");
   require_dtype(pl.radii, DType::f32, kOp);
   require(std::isfinite(o.tau) && o.tau > 0.0f, kOp, "tau must be positive and finite");
+  require(std::isfinite(o.depth_softness) && o.depth_softness >= 0.0f, kOp,
+          "depth_softness must be finite and >= 0");
   require(std::isfinite(o.near) && o.near >= 0.0f, kOp, "near must be non-negative and finite");
   require(std::isfinite(o.parallel_eps) && o.parallel_eps >= 0.0f && o.parallel_eps < 1.0f, kOp,
           "parallel_eps must lie in [0, 1)");
@@ -98,7 +101,8 @@ Push push_of(const Shape& s, const PlaneRasterOptions& o, uint64_t begin, uint64
   return {uint32_t(s.v),   uint32_t(s.h),   uint32_t(s.w),   uint32_t(s.p),
           uint32_t(s.k),   uint32_t(begin), uint32_t(count), 0u,
           o.tau,           o.near,          o.parallel_eps,  o.background[0],
-          o.background[1], o.background[2], uint32_t(s.tt),  uint32_t(s.tr)};
+          o.background[1], o.background[2], uint32_t(s.tt),  uint32_t(s.tr),
+          o.depth_softness};
 }
 
 std::string shape_text(const Shape& s) {

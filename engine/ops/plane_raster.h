@@ -33,6 +33,11 @@
 //   and exactly 0 beyond max_k radii + 13.8·τ, so such hits are culled before the angle, the boundary and
 //   the sort; the per-pixel work scales with the planes that can cover the pixel),
 //   T_i = Π_{j<i} (1 - α_j),  colour = Σ_i T_i α_i c_i(θ_i, r_i) + T_N · background.
+// With options.depth_softness γ > 0 the depth order is soft: T_i = Π_{j≠i} (1 - α_j σ((t_i - t_j) / γ)),
+// colour = Σ_i T_i α_i c_i + Π_j (1 - α_j) · background, which tends to the hard order as γ → 0 and is
+// continuous where two planes cross (t_i = t_j), so the crossing line's place in the image carries a
+// gradient to both planes' n and d (the hard order gives it none); its per-pixel cost is cubic in the
+// covering hits (the backward's products leave one factor out without dividing by it, which may be 0).
 // Outputs: colour (V, H, W, 3) f32; depth (V, H, W) f32 = the camera depth of the first hit with α > 0.5
 // (0 where none); front_id (V, H, W) i32 = that hit's plane index (-1 where none). Depth and id are not
 // differentiable (piecewise constant); both are optional.
@@ -80,6 +85,7 @@ struct PlaneRasterOptions {
   float near = 1e-3f;          // hits at ray parameter <= near are ignored
   float parallel_eps = 1e-4f;  // rays with |cos(ray, normal)| <= this miss the plane
   std::array<float, 3> background{0.0f, 0.0f, 0.0f};
+  float depth_softness = 0.0f;  // γ (scene units): 0 the hard depth order, > 0 the soft one (above)
   uint64_t record_budget_bytes = uint64_t(64) << 20;  // backward pass-1 scratch per chunk
 };
 

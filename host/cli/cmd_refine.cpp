@@ -161,6 +161,10 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--area-prior", o.area_prior,
                   "Inward pull on the boundary, relative to its photometric gradient")
       ->capture_default_str();
+  cmd->add_option(
+         "--depth-softness", o.depth_softness,
+         "Soft depth order of the rasterizer (m): plane crossings pull on the geometry; 0: hard order")
+      ->capture_default_str();
   cmd->add_option("--multiview", o.multiview,
                   "Weight of the multi-view term on the geometry (frames warped through the planes); 0: off")
       ->capture_default_str();

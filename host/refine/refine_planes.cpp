@@ -116,8 +116,8 @@ double psnr(const std::vector<float>& a, const std::vector<float>& b) {
 }
 
 std::vector<float> render_views(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
-                                const PlaneParams& params, const std::array<float, 3>& background,
-                                float tau) {
+                                const PlaneParams& params, const std::array<float, 3>& background, float tau,
+                                float depth_softness) {
   const ops::RasterPlanes planes = upload_plane_params(ctx, params);
   std::vector<float> out;
   for (size_t first = 0; first < which.size(); first += 4) {
@@ -127,7 +127,7 @@ std::vector<float> render_views(vk::Context& ctx, const RefineViews& views, cons
         Tensor::empty(ctx, {int64_t(part.size()), views.height, views.width, 3}, DType::f32, "refine.render");
     vk::Recorder rec(ctx);
     ops::plane_raster(rec, views.cameras(ctx, part), planes, {colour, {}, {}},
-                      {.tau = tau, .background = background});
+                      {.tau = tau, .background = background, .depth_softness = depth_softness});
     rec.submit_and_wait();
     const auto c = colour.download<float>();
     out.insert(out.end(), c.begin(), c.end());
@@ -158,11 +158,12 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   res.initial = p;
   const auto val_images = views.images_of(res.val_views);
   const auto val_psnr = [&](const PlaneParams& q) {
-    return psnr(render_views(ctx, views, res.val_views, q, res.background, o.tau), val_images);
+    return psnr(render_views(ctx, views, res.val_views, q, res.background, o.tau, o.depth_softness),
+                val_images);
   };
   res.psnr_before = val_psnr(p);
-  res.train_loss_before =
-      mean_sq(render_views(ctx, views, res.train_views, p, res.background, o.tau), train_images);
+  res.train_loss_before = mean_sq(
+      render_views(ctx, views, res.train_views, p, res.background, o.tau, o.depth_softness), train_images);
   progress << "refine: " << p.planes() << " planes, " << res.train_views.size() << " training + "
            << res.val_views.size() << " held-out frames at " << views.width << "x" << views.height
            << ", held-out PSNR " << res.psnr_before << " dB\n";
@@ -220,8 +221,9 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
       if (o.refine_boundary) tape.track(planes.radii);
       tape.track(planes.colours);
     }
-    const nn::RasterRender out = nn::plane_raster(rec, &tape, views.cameras(ctx, batch), planes,
-                                                  {.tau = o.tau, .background = res.background});
+    const nn::RasterRender out =
+        nn::plane_raster(rec, &tape, views.cameras(ctx, batch), planes,
+                         {.tau = o.tau, .background = res.background, .depth_softness = o.depth_softness});
     const Tensor loss = nn::mse_loss(rec, &tape, out.colour, target);
     tape.backward(rec, loss);
     // Cosine decay of every step size to final_lr_fraction of it over max_steps.
@@ -302,7 +304,8 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   res.refined = best_p;
   res.psnr_after = best;
   res.train_loss_after =
-      mean_sq(render_views(ctx, views, res.train_views, best_p, res.background, o.tau), train_images);
+      mean_sq(render_views(ctx, views, res.train_views, best_p, res.background, o.tau, o.depth_softness),
+              train_images);
   return res;
 }
 

@@ -32,7 +32,11 @@ struct RefineOptions {
   double area_prior = 0;           // inward pull on the radii, relative to their mean photometric gradient
   double final_lr_fraction = 0.1;  // cosine decay of the step sizes to this fraction at max_steps
   double beta1 = 0.9, beta2 = 0.999;
-  float tau = 0.02f;            // boundary softness (m)
+  float tau = 0.02f;  // boundary softness (m)
+  // The rasterizer's soft depth order γ (m; engine/ops/plane_raster.h), in training and in the held-out
+  // PSNR: where two planes cross, the crossing's place in the frames then pulls on both planes' n and d;
+  // 0: the hard order.
+  float depth_softness = 0.0f;
   bool refine_geometry = true;  // n, d, centres
   bool refine_boundary = true;  // radii (the raw samples; with mlp every MLP weight is refined)
   bool init_texture_from_frames = true;
@@ -69,7 +73,8 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
 
 // Renders the views `which` with the given parameters: (V, H, W, 3) floats.
 std::vector<float> render_views(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
-                                const PlaneParams& params, const std::array<float, 3>& background, float tau);
+                                const PlaneParams& params, const std::array<float, 3>& background, float tau,
+                                float depth_softness = 0.0f);
 
 // 10 log10(1 / MSE) over all values (colours in [0, 1]).
 double psnr(const std::vector<float>& a, const std::vector<float>& b);

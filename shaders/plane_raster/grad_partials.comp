@@ -21,6 +21,7 @@ layout(push_constant) uniform Push {
   float tau, near_t, parallel_eps;
   float bg_r, bg_g, bg_b;
   uint tex_t, tex_r;
+  float soft;  // not read here: the block is the one every pass gets
 } p;
 
 float bin_sum[BINS];

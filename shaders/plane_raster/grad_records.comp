@@ -10,7 +10,12 @@
 //   R_{N-1} = bg,  R_{i-1} = α_i c_i + (1 - α_i) R_i,
 // so dL/dα_i = T_i g·(c_i - R_i) and dL/dc_i = T_i α_i g without dividing by 1 - α_i (pass 2 spreads
 // dL/dc_i over the four bilinear texels). The texture's colour also moves with θ and r: its derivatives join
-// the boundary's in dL/dθ and dL/dr. The depth order is piecewise constant and carries no gradient.
+// the boundary's in dL/dθ and dL/dr. The hard depth order is piecewise constant and carries no gradient.
+// With p.soft = γ > 0 (T_k = Π_{j≠k} f_kj, f_kj = 1 - α_j s_kj, s_kj = σ((t_k - t_j) / γ), background
+// B = Π (1 - α_j)): dL/dc_k = α_k T_k g; dL/dα_i = T_i g·c_i - Σ_{k≠i} α_k g·c_k s_ki Π_{j≠k,i} f_kj -
+// g·bg Π_{j≠i} (1 - α_j); and the order's own dL/dt joins the hit's ray parameter gradient: each pair (k, j)
+// adds ∓ α_k g·c_k α_j s_kj (1 - s_kj) / γ Π_{l≠k,j} f_kl to t_k and t_j. Products leave factors out
+// instead of dividing by them (they may be 0).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MAX_PLANES = 1;
@@ -21,6 +26,18 @@ layout(std430, binding = 7) writeonly buffer SlotOf { uint slot_of[]; };        
 
 float hit_alpha[MAX_PLANES];
 float hit_trans[MAX_PLANES];
+float hit_g[MAX_PLANES];       // soft order: g·c_k
+float hit_dalpha[MAX_PLANES];  // soft order: dL/dα_k
+float hit_wcol[MAX_PLANES];    // soft order: α_k T_k (dL/dc_k = α_k T_k g)
+float hit_dt[MAX_PLANES];      // soft order: the order's dL/dt_k
+
+// Π_{j≠k, j≠skip} (1 - α_j s_kj) of the soft order (skip = count: leave out k only).
+float soft_product(uint k, uint skip, uint count) {
+  float prod = 1.0;
+  for (uint j = 0u; j < count; ++j)
+    if (j != k && j != skip) prod *= 1.0 - hit_alpha[j] * in_front(hit_t[k], hit_t[j]);
+  return prod;
+}
 
 void main() {
   const uint l = global_index();
@@ -43,6 +60,38 @@ void main() {
     trans *= 1.0 - alpha;
   }
   const vec3 g = vec3(grad_colour[3u * pix], grad_colour[3u * pix + 1u], grad_colour[3u * pix + 2u]);
+  if (p.soft > 0.0) {
+    const float gbg = dot(g, background());
+    for (uint k = 0u; k < count; ++k) {
+      hit_g[k] = 0.0;
+      hit_dt[k] = 0.0;
+      if (hit_alpha[k] <= 0.0) continue;
+      const uint i = hit_id[k];
+      vec3 q;
+      float a, b, r, theta;
+      polar(i, o + hit_t[k] * dir, q, a, b, r, theta);
+      hit_g[k] = dot(g, plane_colour(i, theta, r));
+    }
+    for (uint k = 0u; k < count; ++k) {
+      hit_wcol[k] = hit_alpha[k] * soft_product(k, count, count);
+      float others = 1.0;  // Π_{j≠k} (1 - α_j)
+      for (uint j = 0u; j < count; ++j)
+        if (j != k) others *= 1.0 - hit_alpha[j];
+      hit_dalpha[k] = soft_product(k, count, count) * hit_g[k] - gbg * others;
+    }
+    for (uint k = 0u; k < count; ++k) {
+      if (hit_alpha[k] <= 0.0) continue;
+      const float gk = hit_alpha[k] * hit_g[k];
+      for (uint j = 0u; j < count; ++j) {
+        if (j == k || hit_alpha[j] <= 0.0) continue;
+        const float s = in_front(hit_t[k], hit_t[j]), rest = soft_product(k, j, count);
+        hit_dalpha[j] -= gk * s * rest;
+        const float dtk = -gk * hit_alpha[j] * s * (1.0 - s) / p.soft * rest;
+        hit_dt[k] += dtk;
+        hit_dt[j] -= dtk;
+      }
+    }
+  }
   vec3 behind = background();
   uint written = 0u;
   for (uint kk = count; kk > 0u; --kk) {
@@ -59,8 +108,8 @@ void main() {
     const TexelSpot spot = texel_spot(i, theta, r);
     vec3 dc_dtheta, dc_dr;
     const vec3 col = texture_colour(i, spot, dc_dtheta, dc_dr);
-    const vec3 dcol = tr * alpha * g;
-    const float dalpha = tr * dot(g, col - behind);
+    const vec3 dcol = p.soft > 0.0 ? hit_wcol[k] * g : tr * alpha * g;
+    const float dalpha = p.soft > 0.0 ? hit_dalpha[k] : tr * dot(g, col - behind);
     behind = alpha * col + (1.0 - alpha) * behind;
     const float dz = dalpha * sig * (1.0 - sig) / ((1.0 - kAlphaFloor) * p.tau);  // dL/d(f_b - r)
     // dL/dr and dL/dθ: through the coverage (z = (f_b(θ) - r) / τ) and the texture.
@@ -80,7 +129,7 @@ void main() {
     const vec3 dq = ga * u + gb * v;
     const vec3 du = ga * q + gb * cross(q, n);
     const float den = dot(n, dir);
-    const float dt = dot(dq, dir);
+    const float dt = dot(dq, dir) + (p.soft > 0.0 ? hit_dt[k] : 0.0);
     const vec3 dn = gb * cross(u, q) - dt * x / den;
     const float dd = -dt / den;
     const uint rec = (l * p.planes + written) * 20u;

@@ -13,6 +13,7 @@ layout(push_constant) uniform Push {
   float tau, near_t, parallel_eps;
   float bg_r, bg_g, bg_b;
   uint tex_t, tex_r;  // the colour texture's angular and radial texel counts (1, 1: one colour per plane)
+  float soft;         // depth_softness γ: 0 the hard depth order, > 0 the soft one
 } p;
 
 const float kTwoPi = 6.283185307179586;
@@ -167,3 +168,6 @@ uint gather_hits(vec3 o, vec3 dir) {
   }
   return count;
 }
+
+// Soft depth order: σ((t_k - t_j) / γ), how far hit j lies in front of hit k.
+float in_front(float tk, float tj) { return sigmoid((tk - tj) / p.soft); }

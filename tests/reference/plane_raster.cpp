@@ -75,6 +75,8 @@ RasterImage plane_raster(const RasterScene& s, double alpha_margin, double depth
     Vector3d c = Vector3d::Zero();
     double trans = 1;
     bool ambiguous = false;
+    std::vector<double> alphas;
+    std::vector<Vector3d> colours;
     for (size_t h = 0; h < hits.size(); ++h) {
       const int64_t i = hits[h].plane;
       const Vector3d n = vec3(s.normals, i), u = vec3(s.axes, i), v = n.cross(u);
@@ -87,7 +89,9 @@ RasterImage plane_raster(const RasterScene& s, double alpha_margin, double depth
       const double rb = (1 - w) * s.radii[size_t(i * s.bins + k0)] + w * s.radii[size_t(i * s.bins + k1)];
       const double sig = 1 / (1 + std::exp(-(rb - r) / s.tau));
       const double alpha = std::max(sig - kRasterAlphaFloor, 0.0) / (1 - kRasterAlphaFloor);
-      c += trans * alpha * texture_colour(s, i, theta, r);
+      alphas.push_back(alpha);
+      colours.push_back(texture_colour(s, i, theta, r));
+      if (s.depth_softness <= 0) c += trans * alpha * colours.back();
       trans *= 1 - alpha;
       if (h + 1 < hits.size() && hits[h + 1].t - hits[h].t <= depth_margin * hits[h].t) ambiguous = true;
       if (alpha > 0.5) ++out.covering[size_t(pix)];
@@ -100,6 +104,13 @@ RasterImage plane_raster(const RasterScene& s, double alpha_margin, double depth
         }
       }
     }
+    if (s.depth_softness > 0)
+      for (size_t k = 0; k < hits.size(); ++k) {
+        double tk = 1;
+        for (size_t j = 0; j < hits.size(); ++j)
+          if (j != k) tk *= 1 - alphas[j] / (1 + std::exp(-(hits[k].t - hits[j].t) / s.depth_softness));
+        c += tk * alphas[k] * colours[k];
+      }
     c += trans * Vector3d(s.background[0], s.background[1], s.background[2]);
     for (int j = 0; j < 3; ++j) out.colour[size_t(3 * pix + j)] = c[j];
     out.ambiguous[size_t(pix)] = ambiguous ? 1 : 0;

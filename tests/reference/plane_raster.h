@@ -22,6 +22,7 @@ struct RasterScene {
   std::vector<double> normals, offsets, centres, axes, radii, colours;
   std::vector<double> texture_radius;  // (P), read when tex_r > 1
   double tau = 0.02, near = 1e-3, parallel_eps = 1e-4;
+  double depth_softness = 0;  // γ > 0: the soft depth order T_i = Π_{j≠i} (1 - α_j σ((t_i - t_j) / γ))
   std::array<double, 3> background{0, 0, 0};
 };
 
