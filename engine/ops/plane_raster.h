@@ -44,7 +44,8 @@
 //
 // Backward (colour only): dL/d normals, offsets, centres, axes, radii, colours. The depth order of the hits
 // is piecewise constant and gets no gradient (the compositing makes coverage continuous; only the swap of
-// two planes' order at their intersection line is a discontinuity). Within 1e-6 of a centre the angle
+// two planes' order at their intersection line is a discontinuity; the soft order removes it and adds the
+// order's own gradient to each hit's depth). Within 1e-6 of a centre the angle
 // carries no gradient. The texture's colour gradient flows to θ and r (so to the geometry) and to the four
 // texels of each hit. Deterministic, no float atomics: pass 1 writes one record (20 floats) per
 // pixel and covering hit, and a (pixel, plane) slot table, for a chunk of pixels sized to
