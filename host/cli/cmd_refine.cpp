@@ -223,6 +223,8 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
                              {"train_mse_before", r.train_loss_before},
                              {"train_mse_after", r.train_loss_after},
                              {"model", a->refine.mlp ? "mlp" : "samples"},
+                             {"depth_softness", a->refine.depth_softness},
+                             {"multiview", a->refine.multiview},
                              {"frame", "input world (the pose files' frame)"}};
     if (a->refine.mlp)
       report["mlp_fit"] = {{"radius_rms_m", r.mlp_fit.radius_rms},
