@@ -12,6 +12,8 @@
 
 #include "host/io/scene.h"
 #include "host/planes/plane_set.h"
+#include "host/refine/multiview_consistency.h"
+#include "host/refine/plane_mlp.h"
 #include "host/refine/plane_params.h"
 #include "host/refine/refine_views.h"
 
@@ -30,10 +32,27 @@ struct RefineOptions {
   double area_prior = 0;           // inward pull on the radii, relative to their mean photometric gradient
   double final_lr_fraction = 0.1;  // cosine decay of the step sizes to this fraction at max_steps
   double beta1 = 0.9, beta2 = 0.999;
-  float tau = 0.02f;            // boundary softness (m)
+  float tau = 0.02f;  // boundary softness (m)
+  // The rasterizer's soft depth order γ (m; engine/ops/plane_raster.h), in training and in the held-out
+  // PSNR: where two planes cross, the crossing's place in the frames then pulls on both planes' n and d;
+  // 0: the hard order.
+  float depth_softness = 0.0f;
   bool refine_geometry = true;  // n, d, centres
-  bool refine_boundary = true;  // radii
+  bool refine_boundary = true;  // radii (the raw samples; with mlp every MLP weight is refined)
   bool init_texture_from_frames = true;
+  // Weight of the multi-view term (host/refine/multiview_consistency.h) on n, d: each training view's
+  // pixels warped through their front plane into the training view multiview_stride places later (or
+  // earlier, on odd steps); 0: off. A wider stride is a wider baseline: more parallax per metre of depth.
+  double multiview = 0;
+  int multiview_stride = 3;
+  MultiViewOptions multiview_options;
+  // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
+  // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
+  // samples; the area prior does not apply to them.
+  bool mlp = false;
+  PlaneMlpShape mlp_shape;
+  PlaneMlpFitOptions mlp_fit;
+  double lr_mlp = 1e-3;
 };
 
 struct RefineResult {
@@ -44,6 +63,8 @@ struct RefineResult {
   double psnr_before = 0, psnr_after = 0;  // held-out frames, working resolution
   double train_loss_before = 0, train_loss_after = 0;
   int steps = 0, best_step = 0;
+  PlaneMlpFit mlp_fit;       // with options.mlp: how well the MLPs reproduce the initial radii and texture
+  double psnr_mlp_init = 0;  // and the held-out PSNR of that fit
 };
 
 // `aligned` is in the scene's z-up world. Throws Error naming the scene on bad options or no usable plane.
@@ -52,7 +73,8 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
 
 // Renders the views `which` with the given parameters: (V, H, W, 3) floats.
 std::vector<float> render_views(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
-                                const PlaneParams& params, const std::array<float, 3>& background, float tau);
+                                const PlaneParams& params, const std::array<float, 3>& background, float tau,
+                                float depth_softness = 0.0f);
 
 // 10 log10(1 / MSE) over all values (colours in [0, 1]).
 double psnr(const std::vector<float>& a, const std::vector<float>& b);
