@@ -197,6 +197,50 @@ TEST_F(SparseConv, ManyRowsAndWideChannels) {
   }
 }
 
+// The CPU weight gradient gathers each (offset, chunk of rows) segment into a bounded scratch buffer,
+// batch after batch: wide channels and more than one chunk take several batches (the scratch reused), and
+// channel counts that are not multiples of 16 take zero-padded tiles, odd and even ones r32f and rg32f rows.
+// Against the reference on both kernel families, overwriting and accumulating.
+TEST_F(SparseConv, WeightGradInBatches) {
+  // n 0: a holed two-voxel-thick slab, more rows than one chunk (random_voxels' box holds fewer).
+  std::vector<VoxelCoord> slab;
+  for (int32_t z = 0; z < 2; ++z)
+    for (int32_t y = 0; y < 24; ++y)
+      for (int32_t x = 0; x < 64; ++x)
+        if ((7 * x + 3 * y + z) % 5 != 0) slab.push_back({x, y, z});
+  const CpuKernelMap slab_map = bench::submanifold_map(bench::sort_unique(slab), 1, 3);
+  for (const auto& [n, cin, cout, seed] : {std::tuple<int64_t, int64_t, int64_t, uint64_t>{0, 128, 128, 41},
+                                           {0, 4, 20, 42},
+                                           {0, 98, 10, 44},
+                                           {333, 44, 8, 43},
+                                           {333, 7, 5, 45}}) {
+    nn::Rng rng(seed);
+    const CpuKernelMap m = n == 0 ? slab_map : make_map(rng, KernelType::sub3, n);
+    const ref::SparseConvShape s = shape_of(m, cin, cout);
+    const auto xv = random_floats(rng, size_t(s.n_in * cin)),
+               dzv = random_floats(rng, size_t(s.n_out * cout));
+    const auto dw0 = random_floats(rng, size_t(27 * cin * cout));
+    const auto want = ref::sparse_conv_weight_grad(s, widen(xv), widen(dzv), m.nbr);
+    const double tol = 1e-5 * std::sqrt(double(s.n_out));
+    for (vk::Context* ctx : contexts())
+      for (bool accumulate : {false, true}) {
+        SCOPED_TRACE(std::to_string(m.n_out) + " rows " + std::to_string(cin) + "x" + std::to_string(cout) +
+                     (accumulate ? " accumulate " : " ") + ops::sparse_conv_kernel_name(*ctx));
+        const Tensor x = Tensor::from(*ctx, {s.n_in, cin}, xv, "x"),
+                     dz = Tensor::from(*ctx, {s.n_out, cout}, dzv, "dz"),
+                     nbr = Tensor::from(*ctx, {27, s.n_out}, m.nbr, "nbr"),
+                     dw = Tensor::from(*ctx, {27, cin, cout}, dw0, "dw");
+        vk::Recorder rec(*ctx);
+        ops::sparse_conv_weight_grad(rec, x, dz, nbr, {dw, accumulate});
+        rec.submit_and_wait();
+        auto w = want;
+        if (accumulate)
+          for (size_t i = 0; i < w.size(); ++i) w[i] += dw0[i];
+        EXPECT_TRUE(ref::all_close(dw.download<float>(), w, tol * std::max(1.0, max_abs(w)), 1e-5));
+      }
+  }
+}
+
 TEST_F(SparseConv, EmptyInput) {
   for (vk::Context* ctx : contexts()) {
     for (KernelType type : {KernelType::sub3, KernelType::down}) {

@@ -22,6 +22,13 @@ constexpr uint32_t kWideC8 = 4;      // ... 32 where Cout is a multiple of 32
 constexpr uint32_t kRotateKU = 8;    // channel unroll
 constexpr uint32_t kGradRows = 512;  // rows per weight-gradient chunk: fixed, so the summation order is
 constexpr uint32_t kGradWG = 32;     // weight-gradient tiles per workgroup
+// The CPU weight gradient's GEMM over gathered pairs: rows per chunk (a segment's pair capacity, long
+// enough that a tile's prologue and stores weigh little), pair unroll (the lists are padded to it),
+// invocations per workgroup (4 subgroups, 4 tiles) and the floats of the gathered-operand scratch.
+constexpr uint32_t kGemmRows = 2048;
+constexpr uint32_t kGemmKU = 16;
+constexpr uint32_t kGemmWG = 32;
+constexpr uint64_t kGemmScratchFloats = uint64_t(16) << 20;
 
 struct GatherPush {
   uint32_t n_out, cin, cout, kvol, cp4_or_groups, act, has_bias, accumulate;
@@ -236,14 +243,22 @@ void sparse_conv_weight_grad(vk::Recorder& rec, const Tensor& x, const Tensor& d
     if (!dweight.accumulate) fill(rec, dw, 0.0f);
     return;
   }
-  const uint32_t chunks = div_up(n_out, kGradRows);
+  const bool vec4 = cin % 4 == 0 && cout % 4 == 0 && x.offset() % 16 == 0 && dz.offset() % 16 == 0;
+  const bool gemm = use_rotate(ctx);
+  const uint32_t chunks = div_up(n_out, gemm ? kGemmRows : kGradRows);
   require(chunks <= ctx.caps().max_workgroup_count[1] && kvol <= ctx.caps().max_workgroup_count[2], op,
           "too many rows or kernel offsets for the device's grid");
   const uint64_t cols = uint64_t(kvol) * cin * cout;
   require(uint64_t(chunks) * cols < (uint64_t(1) << 31), op, "the partial sums exceed 2^31 elements");
-  const bool vec4 = cin % 4 == 0 && cout % 4 == 0 && x.offset() % 16 == 0 && dz.offset() % 16 == 0;
-  require_texels(ctx, vec4 ? uint64_t(n_in) * cin / 4 : uint64_t(n_in) * cin, op, x);
-  require_texels(ctx, vec4 ? uint64_t(n_out) * cout / 4 : uint64_t(n_out) * cout, op, dz);
+  // Texel widths of the rows of x and dz: on CPU devices the widest whole rows line up with, on GPUs
+  // rgba32f where both are multiples of 4 (weight_grad_vec4), else r32f.
+  const auto width = [&](uint32_t c, const Tensor& t) -> uint32_t {
+    if (!gemm) return vec4 ? 4 : 1;
+    return c % 4 == 0 && t.offset() % 16 == 0 ? 4 : c % 2 == 0 && t.offset() % 8 == 0 ? 2 : 1;
+  };
+  const uint32_t xw = width(cin, x), dw_w = width(cout, dz);
+  require_texels(ctx, uint64_t(n_in) * cin / xw, op, x);
+  require_texels(ctx, uint64_t(n_out) * cout / dw_w, op, dz);
   require_texels(ctx, uint64_t(kvol) * n_out, op, nbr);
   Tensor partials = Tensor::empty(ctx, {int64_t(chunks), int64_t(cols)}, DType::f32, "dW.partials");
   const VkFormat fmt = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
@@ -253,34 +268,72 @@ void sparse_conv_weight_grad(vk::Recorder& rec, const Tensor& x, const Tensor& d
                         std::to_string(cout),
                     2.0 * pairs_bound * cin * cout,
                     4.0 * (pairs_bound * (1 + cin + cout) + double(chunks) * double(cols))};
-  if (vec4 && use_rotate(ctx)) {  // 32 x 32 blocks of dW[k], dz rotated across the lanes, over pair lists
+  if (gemm) {
+    // Per segment (offset, chunk of rows): the pair list, its x and dz rows gathered and transposed into
+    // the rotation GEMM's operand layout, then 16 x 16 tiles of x_seg^T dz_seg. The gathered operands
+    // live in one scratch buffer reused batch after batch (a bounded footprint at any voxel count).
     const uint64_t segments = uint64_t(kvol) * chunks;
-    require(segments * kGradRows * 2 < (uint64_t(1) << 31) &&
-                segments * kGradRows / 2 <= ctx.caps().max_texel_buffer_elements,
+    const uint32_t cin_p = round_up(cin, 16), cout_p = round_up(cout, 16);
+    const uint64_t seg_floats = uint64_t(cin_p + cout_p) * kGemmRows;
+    const uint64_t budget =
+        std::min<uint64_t>(kGemmScratchFloats, uint64_t(ctx.caps().max_texel_buffer_elements) * 4);
+    const uint64_t per_batch = std::min<uint64_t>(
+        {segments, std::max<uint64_t>(1, budget / seg_floats), ctx.caps().max_workgroup_count[1]});
+    require(seg_floats * per_batch / 4 <= ctx.caps().max_texel_buffer_elements &&
+                segments * kGemmRows * 2 < (uint64_t(1) << 31) &&
+                segments * kGemmRows / 2 <= ctx.caps().max_texel_buffer_elements &&
+                seg_floats * per_batch < (uint64_t(1) << 32),
             op, "the pair lists exceed the device's buffer limits");
-    Tensor pairs = Tensor::empty(ctx, {int64_t(segments * kGradRows * 2)}, DType::i32, "dW.pairs");
+    Tensor pairs = Tensor::empty(ctx, {int64_t(segments * kGemmRows * 2)}, DType::i32, "dW.pairs");
     Tensor counts = Tensor::empty(ctx, {int64_t(segments)}, DType::u32, "dW.pair_counts");
+    Tensor packed = Tensor::empty(ctx, {int64_t(seg_floats * per_batch)}, DType::f32, "dW.gathered");
     struct {
       uint32_t n_out, kvol, chunks;
     } cpush{n_out, kvol, chunks};
-    rec.dispatch(
-        ctx.pipelines().get("sparse_conv/compact_pairs", vk::SpecConstants().set(0, 64).set(1, kGradRows)),
-        {nbr.arg(), pairs.arg(), counts.arg()}, cpush, grid_1d(segments, 64),
-        {"sparse_conv_compact_pairs", std::to_string(kvol) + "x" + std::to_string(n_out), 0,
-         4.0 * (double(kvol) * n_out * 3)});
-    const uint32_t cblocks = div_up(cin, 32), oblocks = div_up(cout, 32);
-    struct {
-      uint32_t n_out, cin, cout, kvol, cblocks, oblocks, chunks;
-    } push{n_out, cin, cout, kvol, cblocks, oblocks, chunks};
-    vk::PipelineRequest req{"sparse_conv/weight_grad_rotate", vk::SpecConstants().set(1, kGradRows)};
+    rec.dispatch(ctx.pipelines().get("sparse_conv/compact_pairs",
+                                     vk::SpecConstants().set(0, 64).set(1, kGemmRows).set(2, kGemmKU)),
+                 {nbr.arg(), pairs.arg(), counts.arg()}, cpush, grid_1d(segments, 64),
+                 {"sparse_conv_compact_pairs", std::to_string(kvol) + "x" + std::to_string(n_out), 0,
+                  4.0 * (double(kvol) * n_out * 3)});
+    const uint32_t tiles = (cin_p / 16) * (cout_p / 16), subgroups = kGemmWG / kLanes;
+    vk::PipelineRequest req{"sparse_conv/weight_grad_gemm",
+                            vk::SpecConstants().set(0, kGemmWG).set(1, kGemmRows).set(2, kGemmKU)};
     if (ctx.caps().subgroup_size_control) {
       req.required_subgroup_size = kLanes;
       req.full_subgroups = true;
     }
-    rec.dispatch(
-        ctx.pipelines().get(req),
-        {pairs.arg(VK_FORMAT_R32G32B32A32_SINT), x.arg(fmt), dz.arg(fmt), partials.arg(), counts.arg()}, push,
-        {cblocks * oblocks, chunks, kvol}, std::move(stats));
+    const vk::Pipeline& pack_pl =
+        ctx.pipelines().get("sparse_conv/weight_grad_pack",
+                            vk::SpecConstants().set(0, kLanes).set(1, kGemmRows).set(2, xw).set(3, dw_w));
+    const auto texel_format = [](uint32_t w) {
+      return w == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : w == 2 ? VK_FORMAT_R32G32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+    };
+    const uint32_t x_groups = div_up(cin_p / 4, kLanes), dz_groups = div_up(cout_p / 4, kLanes);
+    const vk::Pipeline& gemm_pl = ctx.pipelines().get(req);
+    for (uint64_t s0 = 0; s0 < segments; s0 += per_batch) {
+      const uint32_t nsegs = uint32_t(std::min<uint64_t>(per_batch, segments - s0));
+      struct {
+        uint32_t cin, cout, cin_p, cout_p, seg0, nsegs, x_groups;
+      } ppush{cin, cout, cin_p, cout_p, uint32_t(s0), nsegs, x_groups};
+      const double seg_pairs = double(nsegs) * double(n_out) / double(chunks);  // bound, as stats
+      rec.dispatch(pack_pl,
+                   {pairs.arg(VK_FORMAT_R32G32B32A32_SINT), counts.arg(), x.arg(texel_format(xw)),
+                    dz.arg(texel_format(dw_w)), packed.arg()},
+                   ppush, {x_groups + dz_groups, nsegs, 1},
+                   {"sparse_conv_weight_grad_pack",
+                    std::to_string(nsegs) + " segments " + std::to_string(cin) + "x" + std::to_string(cout),
+                    0, 4.0 * seg_pairs * (2.0 * (cin + cout) + 2)});
+      struct {
+        uint32_t cin, cout, cin_p, cout_p, kvol, chunks, seg0, nsegs;
+      } gpush{cin, cout, cin_p, cout_p, kvol, chunks, uint32_t(s0), nsegs};
+      vk::OpStats batch_stats{op,
+                              std::to_string(n_out) + " K" + std::to_string(kvol) + " " +
+                                  std::to_string(cin) + "x" + std::to_string(cout),
+                              2.0 * seg_pairs * cin * cout,
+                              4.0 * (seg_pairs * (cin + cout) + double(nsegs) * cin * cout)};
+      rec.dispatch(gemm_pl, {packed.arg(VK_FORMAT_R32G32B32A32_SFLOAT), counts.arg(), partials.arg()}, gpush,
+                   {div_up(tiles, subgroups), nsegs, 1}, std::move(batch_stats));
+    }
   } else {  // 4 x 8 tiles of dW[k], one per invocation
     const uint32_t ctiles = div_up(cin, 4), otiles = div_up(cout, 8);
     const GradPush push{n_out, cin, cout, kvol, ctiles, otiles};

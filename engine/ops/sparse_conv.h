@@ -12,10 +12,10 @@
 //
 // Two formulations, picked by ctx.cpu_kernels() like ops::gemm: on CPU devices the weights are packed
 // and the rows gathered into the subgroup-rotation kernel (shaders/sparse_conv/gather_rotate), and the
-// weight gradient rotates dz across the lanes over per-(offset, chunk) pair lists compacted from nbr
-// (compact_pairs + weight_grad_rotate, Cin and Cout multiples of 4); on GPUs
-// a plain one-invocation-per-(row, 4 channels) kernel (gather_simple) and 4 x 8 tiles per invocation
-// (weight_grad_vec4 / weight_grad_scalar, also the CPU path for other channel counts).
+// weight gradient is the rotation GEMM x_seg^T dz_seg over per-(offset, chunk) pair lists compacted from
+// nbr, their rows gathered and transposed into the GEMM's packed layout first (compact_pairs +
+// weight_grad_pack + weight_grad_gemm); on GPUs a plain one-invocation-per-(row, 4 channels) kernel
+// (gather_simple) and 4 x 8 tiles per invocation (weight_grad_vec4 / weight_grad_scalar).
 #pragma once
 
 #include <string>

@@ -2,11 +2,12 @@
 #extension GL_GOOGLE_include_directive : require
 // The pair list of each (kernel offset k, chunk of ROWS output rows) for the weight gradient:
 //   pairs[2 (seg ROWS + t) + (0, 1)] = (i, nbr[k, i]) for the chunk's rows i with a pair, in row order,
-// padded with (r0, -1) to a multiple of 4 entries; counts[seg] = the padded count, seg = k * chunks + chunk.
+// padded with (r0, -1) to a multiple of PAD entries; counts[seg] = the padded count, seg = k * chunks + chunk.
 // One invocation per segment: sequential, so the order (and the gradient's summation order) is fixed.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint ROWS = 512;
+layout(constant_id = 2) const uint PAD = 4;  // a power of two dividing ROWS
 layout(std430, binding = 0) readonly buffer Nbr { int nbr[]; };
 layout(std430, binding = 1) writeonly buffer Pairs { int pairs[]; };
 layout(std430, binding = 2) writeonly buffer Counts { uint counts[]; };
@@ -29,7 +30,7 @@ void main() {
     pairs[base + 2u * n + 1u] = j;
     ++n;
   }
-  for (; (n & 3u) != 0u; ++n) {
+  for (; (n & (PAD - 1u)) != 0u; ++n) {
     pairs[base + 2u * n] = int(r0);
     pairs[base + 2u * n + 1u] = -1;
   }

@@ -57,6 +57,7 @@ std::vector<VoxelCoord> box_room_voxels(const SparseBenchOptions& o) {
 
 struct Timing {
   std::vector<double> wall_s, kernel_s;
+  std::map<std::string, double> op_ms;  // device ms per op name, summed over the repeats
 };
 
 }  // namespace
@@ -119,8 +120,10 @@ int run_sparse_bench(vk::Context& ctx, const SparseBenchOptions& o, std::ostream
     ctx.profiler()->clear();
     for (int r = 0; r < o.repeats; ++r) timing[p].wall_s.push_back(run_once());
     std::map<uint64_t, double> per_submission;
-    for (const vk::ProfiledDispatch& e : ctx.profiler()->events())
+    for (const vk::ProfiledDispatch& e : ctx.profiler()->events()) {
       per_submission[e.submission] += e.ms() * 1e-3;
+      timing[p].op_ms[e.name] += e.ms();
+    }
     for (const auto& [sub, s] : per_submission) timing[p].kernel_s.push_back(s);
   }
 
@@ -165,6 +168,9 @@ int run_sparse_bench(vk::Context& ctx, const SparseBenchOptions& o, std::ostream
     // Float rounding grows with the terms of each sum: 27 Cin (forward), 27 Cout (input grad), n (weights).
     const double terms = p == 0 ? 27.0 * double(o.cin) : p == 1 ? 27.0 * double(o.cout) : double(n);
     const double tolerance = 1e-7 * terms + 1e-6;
+    out << "    by op (mean device ms per pass):";
+    for (const auto& [name, ms] : timing[p].op_ms) out << " " << name << " " << fmt("%.2f", ms / o.repeats);
+    out << "\n";
     if (!(err <= tolerance)) {
       out << "  MISMATCH in " << passes[p].first << ": above " << fmt("%.1e", tolerance) << "\n";
       rc = 1;
