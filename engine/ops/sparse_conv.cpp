@@ -291,8 +291,8 @@ void sparse_conv_weight_grad(vk::Recorder& rec, const Tensor& x, const Tensor& d
       uint32_t n_out, kvol, chunks;
     } cpush{n_out, kvol, chunks};
     rec.dispatch(ctx.pipelines().get("sparse_conv/compact_pairs",
-                                     vk::SpecConstants().set(0, 64).set(1, kGemmRows).set(2, kGemmKU)),
-                 {nbr.arg(), pairs.arg(), counts.arg()}, cpush, grid_1d(segments, 64),
+                                     vk::SpecConstants().set(0, kLanes).set(1, kGemmRows).set(2, kGemmKU)),
+                 {nbr.arg(VK_FORMAT_R32_SINT), pairs.arg(), counts.arg()}, cpush, grid_1d(segments, kLanes),
                  {"sparse_conv_compact_pairs", std::to_string(kvol) + "x" + std::to_string(n_out), 0,
                   4.0 * (double(kvol) * n_out * 3)});
     const uint32_t tiles = (cin_p / 16) * (cout_p / 16), subgroups = kGemmWG / kLanes;

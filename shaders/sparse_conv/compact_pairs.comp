@@ -8,8 +8,8 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint ROWS = 512;
 layout(constant_id = 2) const uint PAD = 4;  // a power of two dividing ROWS
-layout(std430, binding = 0) readonly buffer Nbr { int nbr[]; };
-layout(std430, binding = 1) writeonly buffer Pairs { int pairs[]; };
+layout(binding = 0) uniform isamplerBuffer nbr;  // r32i (K, n_out): texel fetches, not per-lane SSBO loads
+layout(std430, binding = 1) writeonly buffer Pairs { ivec2 pairs[]; };
 layout(std430, binding = 2) writeonly buffer Counts { uint counts[]; };
 layout(push_constant) uniform Push {
   uint n_out;
@@ -21,18 +21,14 @@ void main() {
   if (seg >= p.kvol * p.chunks) return;
   const uint k = seg / p.chunks, chunk = seg % p.chunks;
   const uint r0 = chunk * ROWS, r1 = min(r0 + ROWS, p.n_out);
-  const uint base = 2u * seg * ROWS;
+  const uint base = seg * ROWS;
   uint n = 0;
   for (uint i = r0; i < r1; ++i) {
-    const int j = nbr[k * p.n_out + i];
+    const int j = texelFetch(nbr, int(k * p.n_out + i)).x;
     if (j < 0) continue;
-    pairs[base + 2u * n] = int(i);
-    pairs[base + 2u * n + 1u] = j;
+    pairs[base + n] = ivec2(int(i), j);
     ++n;
   }
-  for (; (n & (PAD - 1u)) != 0u; ++n) {
-    pairs[base + 2u * n] = int(r0);
-    pairs[base + 2u * n + 1u] = -1;
-  }
+  for (; (n & (PAD - 1u)) != 0u; ++n) pairs[base + n] = ivec2(int(r0), -1);
   counts[seg] = n;
 }

@@ -58,11 +58,9 @@ vec4 load4(bool is_x, uint row, uint c4) {
   return v;
 }
 
-void main() {
-  const uint sl = gl_WorkGroupID.y;
-  const bool is_x = gl_WorkGroupID.x < p.x_groups;  // uniform per workgroup
-  const uint c4 = is_x ? gl_GlobalInvocationID.x : gl_GlobalInvocationID.x - p.x_groups * gl_WorkGroupSize.x;
-  if (sl >= p.nsegs || c4 >= (is_x ? p.cin_p : p.cout_p) / 4u) return;
+// The invocation's loop over the segment's pairs; called with a constant side, so each copy fetches
+// from one buffer only.
+void pack(bool is_x, uint c4, uint sl) {
   const uint R4 = ROWS / 4u, seg = p.seg0 + sl, n4q = counts[seg] / 4u;
   // The 4 output texels of this invocation: channel ch = 4 u + e of X sits in group ch / 8, lane ch % 8.
   const uint u = is_x ? c4 : p.cin_p / 4u + c4;
@@ -79,5 +77,17 @@ void main() {
     }
     [[unroll]] for (uint e = 0; e < 4; ++e)
       packed[out0 + t4 * 8u + e] = vec4(v[0][e], v[1][e], v[2][e], v[3][e]);
+  }
+}
+
+void main() {
+  const uint sl = gl_WorkGroupID.y;
+  if (sl >= p.nsegs) return;
+  if (gl_WorkGroupID.x < p.x_groups) {  // uniform per workgroup
+    const uint c4 = gl_GlobalInvocationID.x;
+    if (c4 < p.cin_p / 4u) pack(true, c4, sl);
+  } else {
+    const uint c4 = gl_GlobalInvocationID.x - p.x_groups * gl_WorkGroupSize.x;
+    if (c4 < p.cout_p / 4u) pack(false, c4, sl);
   }
 }
