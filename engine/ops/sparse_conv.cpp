@@ -24,11 +24,16 @@ constexpr uint32_t kGradRows = 512;  // rows per weight-gradient chunk: fixed, s
 constexpr uint32_t kGradWG = 32;     // weight-gradient tiles per workgroup
 // The CPU weight gradient's GEMM over gathered pairs: rows per chunk (a segment's pair capacity, long
 // enough that a tile's prologue and stores weigh little), pair unroll (the lists are padded to it),
-// invocations per workgroup (4 subgroups, 4 tiles) and the floats of the gathered-operand scratch.
+// invocations per workgroup (4 subgroups, 4 tiles) and the floats of the gathered-operand scratch (kept
+// well under the allocator's dedicated-block size, so it is suballocated from reused blocks instead of
+// paying the first touch of fresh memory on every call, and small enough to stay in cache between the
+// pack and the GEMM).
 constexpr uint32_t kGemmRows = 2048;
 constexpr uint32_t kGemmKU = 16;
 constexpr uint32_t kGemmWG = 32;
-constexpr uint64_t kGemmScratchFloats = uint64_t(16) << 20;
+constexpr uint64_t kGemmScratchFloats = uint64_t(4) << 20;
+constexpr uint32_t kPackUnroll = 2;  // groups of 4 pairs per pack loop iteration
+static_assert(kGemmKU % (4 * kPackUnroll) == 0, "the pair lists are padded to the pack's unroll");
 
 struct GatherPush {
   uint32_t n_out, cin, cout, kvol, cp4_or_groups, act, has_bias, accumulate;
@@ -302,9 +307,9 @@ void sparse_conv_weight_grad(vk::Recorder& rec, const Tensor& x, const Tensor& d
       req.required_subgroup_size = kLanes;
       req.full_subgroups = true;
     }
-    const vk::Pipeline& pack_pl =
-        ctx.pipelines().get("sparse_conv/weight_grad_pack",
-                            vk::SpecConstants().set(0, kLanes).set(1, kGemmRows).set(2, xw).set(3, dw_w));
+    const vk::Pipeline& pack_pl = ctx.pipelines().get(
+        "sparse_conv/weight_grad_pack",
+        vk::SpecConstants().set(0, kLanes).set(1, kGemmRows).set(2, xw).set(3, dw_w).set(4, kPackUnroll));
     const auto texel_format = [](uint32_t w) {
       return w == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : w == 2 ? VK_FORMAT_R32G32_SFLOAT : VK_FORMAT_R32_SFLOAT;
     };

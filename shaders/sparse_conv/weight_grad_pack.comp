@@ -17,6 +17,7 @@ layout(constant_id = 1) const uint ROWS = 2048;
 // Texel widths of x and dz (4: rgba32f, 2: rg32f, 1: r32f): the widest whole rows line up with.
 layout(constant_id = 2) const uint XW = 4;
 layout(constant_id = 3) const uint DW = 4;
+layout(constant_id = 4) const uint UNROLL = 2;  // groups of 4 pairs per loop iteration
 layout(binding = 0) uniform isamplerBuffer pairs;  // rgba32i: (i, j) pairs per segment (compact_pairs)
 layout(std430, binding = 1) readonly buffer Counts { uint counts[]; };
 layout(binding = 2) uniform samplerBuffer xs;
@@ -65,18 +66,22 @@ void pack(bool is_x, uint c4, uint sl) {
   // The 4 output texels of this invocation: channel ch = 4 u + e of X sits in group ch / 8, lane ch % 8.
   const uint u = is_x ? c4 : p.cin_p / 4u + c4;
   const uint out0 = sl * (p.cin_p + p.cout_p) * R4 + (u / 2u) * R4 * 8u + 4u * (u % 2u);
-  for (uint t4 = 0; t4 < n4q; ++t4) {
-    const uint first = (seg * ROWS + 4u * t4) / 2u;
-    const ivec4 q0 = texelFetch(pairs, int(first)), q1 = texelFetch(pairs, int(first + 1u));
-    const ivec2 pr[4] = ivec2[4](q0.xy, q0.zw, q1.xy, q1.zw);
-    vec4 v[4];
-    [[unroll]] for (uint q = 0; q < 4; ++q) {
-      const int j = pr[q].y;
-      const vec4 t = load4(is_x, is_x ? uint(max(j, 0)) : uint(pr[q].x), c4);
-      v[q] = j >= 0 ? t : vec4(0.0);
+  // UNROLL groups of 4 pairs per iteration (the list is padded to a multiple of 4 UNROLL pairs): fewer
+  // loop-carried updates, and the loads of several groups in flight.
+  for (uint t0 = 0; t0 < n4q; t0 += UNROLL) {
+    [[unroll]] for (uint du = 0; du < UNROLL; ++du) {
+      const uint t4 = t0 + du, first = (seg * ROWS + 4u * t4) / 2u;
+      const ivec4 q0 = texelFetch(pairs, int(first)), q1 = texelFetch(pairs, int(first + 1u));
+      const ivec2 pr[4] = ivec2[4](q0.xy, q0.zw, q1.xy, q1.zw);
+      vec4 v[4];
+      [[unroll]] for (uint q = 0; q < 4; ++q) {
+        const int j = pr[q].y;
+        const vec4 t = load4(is_x, is_x ? uint(max(j, 0)) : uint(pr[q].x), c4);
+        v[q] = j >= 0 ? t : vec4(0.0);
+      }
+      [[unroll]] for (uint e = 0; e < 4; ++e)
+        packed[out0 + t4 * 8u + e] = vec4(v[0][e], v[1][e], v[2][e], v[3][e]);
     }
-    [[unroll]] for (uint e = 0; e < 4; ++e)
-      packed[out0 + t4 * 8u + e] = vec4(v[0][e], v[1][e], v[2][e], v[3][e]);
   }
 }
 
