@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/nn/functional.h"
 #include "engine/nn/functional_attention.h"
+#include "engine/nn/functional_elementwise.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/attention.h"
 #include "engine/ops/rows.h"

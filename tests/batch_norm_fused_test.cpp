@@ -18,8 +18,8 @@
 #include <random>
 #include <vector>
 
-#include "engine/nn/batch_norm.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_batch_norm.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/ops/batch_norm.h"
 #include "engine/tensor.h"
 #include "engine/vk/recorder.h"

@@ -17,8 +17,8 @@
 #include <random>
 #include <vector>
 
-#include "engine/nn/batch_norm.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_batch_norm.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/module.h"
 #include "engine/nn/optimizer.h"
 #include "engine/ops/batch_norm.h"

@@ -15,8 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/nn/functional.h"
-#include "engine/nn/functional_sample.h"
+#include "engine/nn/functional_bilinear_sample.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/bilinear_sample.h"
 #include "engine/tensor.h"

@@ -21,8 +21,8 @@
 #include <cmath>
 #include <string>
 
-#include "engine/nn/conv2d.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_conv2d.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/conv2d.h"
 #include "engine/ops/gemm.h"

@@ -11,7 +11,7 @@
 #include <numeric>
 #include <vector>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/row_gather.h"

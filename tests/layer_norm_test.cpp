@@ -1,6 +1,6 @@
-// Layer norm (engine/ops/layer_norm.h, engine/nn/layer_norm.h) against the double reference: the backward
-// (dx, dresidual, dgamma, dbeta, overwritten and accumulated) for C in {6, 37, 66, 96, 2048} and N in {1,
-// 37, 301}, plain and with a residual, against the analytic double backward, tolerance 1e-5 * max|g| +
+// Layer norm (engine/ops/layer_norm.h, engine/nn/functional_layer_norm.h) against the double reference: the
+// backward (dx, dresidual, dgamma, dbeta, overwritten and accumulated) for C in {6, 37, 66, 96, 2048} and N
+// in {1, 37, 301}, plain and with a residual, against the analytic double backward, tolerance 1e-5 * max|g| +
 // 1e-4 |g|, itself checked against central differences (h = 1e-5) of the double forward; partial
 // gradients and determinism; x as its own residual through the tape; the module's names and init; bad
 // shapes. The forward and the tape wrappers' gradients against central differences are op-harness cases
@@ -12,8 +12,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/nn/functional.h"
-#include "engine/nn/layer_norm.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_layer_norm.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/basic.h"
 #include "engine/ops/layer_norm.h"

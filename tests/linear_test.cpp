@@ -12,7 +12,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_linear.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/layers.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/basic.h"

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/optimizer.h"
 #include "engine/nn/safetensors.h"
 #include "engine/nn/safetensors_values.h"

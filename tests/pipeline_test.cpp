@@ -28,7 +28,7 @@
 #include <string>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"

@@ -17,7 +17,7 @@
 #include <set>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "host/decoder/plane_decoder.h"
 #include "host/volume_net/sparse_unet_config.h"

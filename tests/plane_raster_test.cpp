@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/functional_raster.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/plane_raster.h"

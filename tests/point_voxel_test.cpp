@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <random>
 
-#include "engine/nn/combine.h"
-#include "engine/nn/functional.h"
-#include "engine/nn/functional_point.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_losses.h"
+#include "engine/nn/functional_point_voxel.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/point_voxel.h"
 #include "engine/ops/rows.h"

@@ -9,7 +9,7 @@
 #include <numbers>
 #include <vector>
 
-#include "engine/nn/positional_encoding.h"
+#include "engine/nn/functional_positional_encoding.h"
 #include "tests/reference/compare.h"
 #include "tests/support/test_device.h"
 

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/nn/rng.h"
 #include "tests/reference/compare.h"

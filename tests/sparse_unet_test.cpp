@@ -16,7 +16,8 @@
 #include <random>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_linear.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/sparse_voxels.h"
 #include "host/fragments/backproject_view.h"

@@ -14,7 +14,9 @@
 #include <tuple>
 #include <vector>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_linear.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/parameter.h"
 #include "engine/nn/rng.h"
 #include "engine/nn/tape.h"

@@ -10,7 +10,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_linear.h"
+#include "engine/nn/functional_losses.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/linear.h"
 #include "tests/reference/losses.h"

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <random>
 
-#include "engine/nn/functional.h"
 #include "engine/nn/functional_backproject.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/functional_volume.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/volume.h"

@@ -1,37 +1,26 @@
-// Tape-aware wrappers over the op families' forward and backward functions. Each runs the forward; when
-// `tape` is non-null and an input requires grad, it records a closure that calls the op's backward
-// functions with gradient targets from the tape. With tape == nullptr nothing is recorded or allocated
-// beyond the forward's own outputs.
+// The tape-aware wrappers of the engine's op families, one header per family:
+// engine/nn/functional_<family>.{h,cpp} holds every wrapper of the ops in engine/ops/<family>.h, each
+// named after its op (nn::X wraps ops::X, or ops::X_forward / X_backward; a loss keeps its `_loss`
+// suffix). Each runs the forward; when `tape` is non-null and an input requires grad, it records a closure
+// that calls the op's backward functions with gradient targets from the tape (engine/nn/tape_grads.h).
+// With tape == nullptr nothing is recorded or allocated beyond the forward's own outputs.
+//
+// This header includes them all, for code that uses many; code that uses one family includes its header.
 #pragma once
 
-#include "engine/nn/parameter.h"
-#include "engine/nn/tape.h"
-#include "engine/ops/activation.h"
-#include "engine/ops/losses.h"
-#include "engine/tensor.h"
-
-namespace uniplane::nn {
-
-// y = act(x W^T + b), W out x in; bias may be null. Allocates y (rows x out).
-Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& weight, const Parameter* bias,
-              ops::Activation act);
-
-// y = act(x), a standalone activation (e.g. after a norm). Allocates y.
-Tensor activation(vk::Recorder& rec, Tape* tape, const Tensor& x, ops::Activation act);
-
-// Losses: return the one-element loss (a view of the forward's stats). Targets get no gradient.
-Tensor mse_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target);
-Tensor bce_with_logits_loss(vk::Recorder& rec, Tape* tape, const Tensor& logits, const Tensor& target,
-                            const ops::BceOptions& options = {});
-Tensor softmax_cross_entropy_loss(vk::Recorder& rec, Tape* tape, const Tensor& logits, const Tensor& target,
-                                  const Tensor& class_weight = {});
-Tensor dice_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target,
-                 const ops::DiceOptions& options = {});
-// mean_r 1 − |cos(x_r, t_r)| (or 1 − cos) of row vectors (ops::cosine_distance_forward).
-Tensor cosine_distance_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target,
-                            const ops::CosineOptions& options = {});
-
-// wa a + wb b of two one-element losses (chain for more terms); a and b may be the same tensor.
-Tensor weighted_sum(vk::Recorder& rec, Tape* tape, const Tensor& a, float wa, const Tensor& b, float wb);
-
-}  // namespace uniplane::nn
+#include "engine/nn/functional_attention.h"
+#include "engine/nn/functional_backproject.h"
+#include "engine/nn/functional_batch_norm.h"
+#include "engine/nn/functional_bilinear_sample.h"
+#include "engine/nn/functional_conv2d.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_layer_norm.h"
+#include "engine/nn/functional_linear.h"
+#include "engine/nn/functional_losses.h"
+#include "engine/nn/functional_point_voxel.h"
+#include "engine/nn/functional_positional_encoding.h"
+#include "engine/nn/functional_raster.h"
+#include "engine/nn/functional_rows.h"
+#include "engine/nn/functional_sparse.h"
+#include "engine/nn/functional_upsample.h"
+#include "engine/nn/functional_volume.h"

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_linear.h"
 #include "engine/util/error.h"
 
 namespace uniplane::nn {

@@ -2,12 +2,18 @@
 
 #include <string>
 
+#include "engine/ops/elementwise.h"
 #include "engine/util/error.h"
 
 namespace uniplane::nn {
 
 ops::GradOut target_of(vk::Recorder& rec, Tape& tape, const Tensor& t) {
   return tape.grad_target(rec, t);
+}
+
+void accumulate_into(vk::Recorder& rec, Tape& tape, const Tensor& t, const Tensor& dy) {
+  const Tensor g = tape.grad(rec, t);
+  ops::add(rec, g, dy, g);
 }
 
 Tensor upstream(const Tape& tape, const Tensor& y, const char* op) {

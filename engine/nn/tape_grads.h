@@ -13,6 +13,10 @@ namespace uniplane::nn {
 // Where a backward writes the gradient of `t`: its gradient tensor and whether to accumulate into it.
 ops::GradOut target_of(vk::Recorder& rec, Tape& tape, const Tensor& t);
 
+// grad(t) += dy (dy in t's shape): the tape's zero-filled gradient of t, then an in-place add; for a
+// wrapper whose op has no accumulating backward (a sum's terms, a lateral skip).
+void accumulate_into(vk::Recorder& rec, Tape& tape, const Tensor& t, const Tensor& dy);
+
 // The gradient flowing into the output `y` of op `op`, in y's shape; throws if the tape holds none.
 Tensor upstream(const Tape& tape, const Tensor& y, const char* op);
 

@@ -1,7 +1,7 @@
 // The fully connected layer, f32, PyTorch's layout: x is rows x in, the weight is out x in, the bias
 // out values, and y = act(x W^T + bias) is rows x out (one GEMM with the fused bias+activation
 // epilogue). Its backward is a column-sum shader (shaders/linear/bias_act_backward: dz and the bias
-// gradient) followed by two GEMMs (dW = dz^T x, dx = dz W). nn/functional.h records it on a tape.
+// gradient) followed by two GEMMs (dW = dz^T x, dx = dz W). nn/functional_linear.h records it on a tape.
 #pragma once
 
 #include "engine/ops/activation.h"

@@ -1,8 +1,8 @@
 #include "host/backbone/mnasnet_fpn.h"
 
-#include "engine/nn/combine.h"
-#include "engine/nn/conv2d.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_conv2d.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_upsample.h"
 #include "engine/util/error.h"
 
 #include <string>

@@ -37,7 +37,7 @@
 
 #include <deque>
 
-#include "engine/nn/batch_norm.h"
+#include "engine/nn/functional_batch_norm.h"
 #include "engine/nn/module.h"
 #include "engine/nn/tape.h"
 #include "engine/ops/conv2d.h"

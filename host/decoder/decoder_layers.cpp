@@ -1,7 +1,7 @@
 #include "host/decoder/decoder_layers.h"
 
-#include "engine/nn/combine.h"
 #include "engine/nn/functional_attention.h"
+#include "engine/nn/functional_elementwise.h"
 #include "engine/util/error.h"
 
 namespace uniplane::decoder {

@@ -17,7 +17,7 @@
 
 #include <cstdint>
 
-#include "engine/nn/layer_norm.h"
+#include "engine/nn/functional_layer_norm.h"
 #include "engine/nn/layers.h"
 #include "engine/nn/module.h"
 #include "engine/nn/tape.h"

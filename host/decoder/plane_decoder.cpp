@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "engine/nn/combine.h"
+#include "engine/nn/functional_elementwise.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/ops/attention.h"

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/util/error.h"
 #include "host/pipeline/pipeline.h"

@@ -1,5 +1,6 @@
-// The training losses of one fragment, recorded on the tape (engine/nn/functional.h: every term is a loss
-// shader with its backward), from the pipeline's outputs and the fragment's targets (fragment_targets.h).
+// The training losses of one fragment, recorded on the tape (engine/nn/functional_losses.h: every term is a
+// loss shader with its backward), from the pipeline's outputs and the fragment's targets
+// (fragment_targets.h).
 //
 //   occupancy    per level l: BCE with logits of the level's occupancy logits against its GT occupancy,
 //                pos_weight = occupancy_pos_factor · N_neg / N_pos (PlanarRecon's 1.5; 1 when a level has

@@ -3,8 +3,8 @@
 #include <chrono>
 #include <string>
 
-#include "engine/nn/combine.h"
-#include "engine/nn/functional_point.h"
+#include "engine/nn/functional_elementwise.h"
+#include "engine/nn/functional_point_voxel.h"
 #include "engine/nn/functional_rows.h"
 #include "engine/nn/functional_sparse.h"
 #include "engine/ops/sparse_voxels.h"

@@ -10,7 +10,7 @@
 // into cells whose count follows the data: the costs are not declared here.
 #include <cmath>
 
-#include "engine/nn/functional_sample.h"
+#include "engine/nn/functional_bilinear_sample.h"
 #include "engine/ops/bilinear_sample.h"
 #include "tests/ops/families.h"
 #include "tests/reference/bilinear_sample.h"

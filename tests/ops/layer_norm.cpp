@@ -9,7 +9,7 @@
 // channel.
 #include <string>
 
-#include "engine/nn/layer_norm.h"
+#include "engine/nn/functional_layer_norm.h"
 #include "engine/ops/layer_norm.h"
 #include "tests/ops/families.h"
 #include "tests/reference/layer_norm.h"

@@ -8,7 +8,7 @@
 // multiply-add plus one per output for alpha, the bias and the activation each; bytes x, W, y and b once.
 #include <string>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_linear.h"
 #include "engine/nn/parameter.h"
 #include "engine/ops/linear.h"
 #include "tests/ops/families.h"

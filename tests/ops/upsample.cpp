@@ -11,7 +11,7 @@
 // dy and dx once.
 #include <string>
 
-#include "engine/nn/combine.h"
+#include "engine/nn/functional_upsample.h"
 #include "engine/ops/upsample.h"
 #include "tests/ops/families.h"
 #include "tests/reference/upsample.h"

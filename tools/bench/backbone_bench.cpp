@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/tape.h"
 #include "engine/ops/conv2d.h"
 #include "engine/ops/elementwise.h"

@@ -6,7 +6,7 @@
 #include <map>
 #include <string>
 
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "engine/nn/tape.h"
 #include "engine/tensor.h"

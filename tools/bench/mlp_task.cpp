@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/nn/checkpoint.h"
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/basic.h"
 #include "engine/util/error.h"

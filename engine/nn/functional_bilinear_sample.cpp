@@ -1,4 +1,4 @@
-#include "engine/nn/functional_sample.h"
+#include "engine/nn/functional_bilinear_sample.h"
 
 #include "engine/nn/tape_grads.h"
 #include "engine/util/error.h"

@@ -1,4 +1,4 @@
-#include "engine/nn/batch_norm.h"
+#include "engine/nn/functional_batch_norm.h"
 
 #include "engine/nn/tape_grads.h"
 #include "engine/util/error.h"

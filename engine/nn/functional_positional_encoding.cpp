@@ -1,4 +1,4 @@
-#include "engine/nn/positional_encoding.h"
+#include "engine/nn/functional_positional_encoding.h"
 
 #include <string>
 

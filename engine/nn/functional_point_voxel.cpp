@@ -1,4 +1,4 @@
-#include "engine/nn/functional_point.h"
+#include "engine/nn/functional_point_voxel.h"
 
 #include "engine/nn/tape_grads.h"
 

@@ -1,4 +1,4 @@
-#include "engine/nn/conv2d.h"
+#include "engine/nn/functional_conv2d.h"
 
 #include <string>
 

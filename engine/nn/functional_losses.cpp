@@ -1,55 +1,10 @@
-#include "engine/nn/functional.h"
+#include "engine/nn/functional_losses.h"
 
 #include "engine/nn/tape_grads.h"
 #include "engine/ops/aliasing.h"
-#include "engine/ops/elementwise.h"
-#include "engine/ops/linear.h"
-#include "engine/util/error.h"
+#include "engine/ops/losses.h"
 
 namespace uniplane::nn {
-
-Tensor linear(vk::Recorder& rec, Tape* tape, const Tensor& x, const Parameter& weight, const Parameter* bias,
-              ops::Activation act) {
-  if (!weight.value.defined()) throw Error("linear: parameter '" + weight.name + "' is not materialised");
-  Tensor y = Tensor::empty(x.context(), {x.dim(0), weight.shape[0]}, DType::f32, weight.name + ".out");
-  const Tensor b = bias ? bias->value : Tensor();
-  ops::linear_forward(rec, x, weight.value, b, act, y);
-  if (!tape) return y;
-  const bool wants_x = tape->requires_grad(x), wants_w = tape->requires_grad(weight.value),
-             wants_b = bias && tape->requires_grad(b);
-  if (!wants_x && !wants_w && !wants_b) return y;
-  const Tensor w = weight.value;
-  tape->record("linear " + weight.name, {y}, [=](vk::Recorder& r, Tape& t) {
-    const Tensor dy = upstream(t, y, "linear");
-    ops::LinearGrads g;
-    if (wants_x) g.dx = target_of(r, t, x);
-    if (wants_w) g.dweight = target_of(r, t, w);
-    if (wants_b) g.dbias = target_of(r, t, b);
-    Tensor dz;
-    if (act != ops::Activation::none || wants_b) dz = Tensor::empty(y.context(), y.shape(), DType::f32, "dz");
-    ops::linear_backward(r, x, w, act, y, dy, dz, g);
-  });
-  return y;
-}
-
-Tensor activation(vk::Recorder& rec, Tape* tape, const Tensor& x, ops::Activation act) {
-  const Tensor y =
-      Tensor::empty(x.context(), x.shape(), DType::f32, x.name() + "." + ops::activation_name(act));
-  ops::activation(rec, act, x, y);
-  if (tape && tape->requires_grad(x))
-    tape->record(std::string("activation ") + ops::activation_name(act), {y}, [=](vk::Recorder& r, Tape& t) {
-      const Tensor dy = upstream(t, y, "activation");
-      const ops::GradOut g = target_of(r, t, x);
-      if (!g.accumulate) {
-        ops::activation_backward(r, act, x, dy, g.tensor);
-        return;
-      }
-      const Tensor dx = Tensor::empty(x.context(), x.shape(), DType::f32, "activation.dx");
-      ops::activation_backward(r, act, x, dy, dx);
-      ops::add(r, g.tensor, dx, g.tensor);
-    });
-  return y;
-}
 
 Tensor mse_loss(vk::Recorder& rec, Tape* tape, const Tensor& x, const Tensor& target) {
   const Tensor loss = ops::loss_value(ops::mse_forward(rec, x, target));

@@ -1,4 +1,4 @@
-#include "engine/nn/layer_norm.h"
+#include "engine/nn/functional_layer_norm.h"
 
 #include <string>
 
