@@ -16,7 +16,7 @@
 
 #include "engine/ops/backproject.h"
 #include "engine/ops/basic.h"
-#include "engine/ops/bilinear_sample.h"
+#include "engine/ops/cell_binning.h"
 #include "engine/tensor.h"
 #include "tests/reference/backproject.h"
 #include "tests/reference/compare.h"
@@ -394,7 +394,7 @@ TEST_F(Backproject, OverfullCellGivesNaNNotATruncatedGradient) {
   const ops::BackprojectResult out = ops::backproject(rec, grid, level, feat, {view});
   ops::backproject_backward(rec, grid, level, feat, {view}, out, gmean, gstd, grad);
   rec.submit_and_wait();
-  const bool capped = uint32_t(n) > ops::max_samples_per_cell(ctx().caps());
+  const bool capped = uint32_t(n) > ops::max_entries_per_cell(ctx().caps());
   const std::vector<float> g = grad.download<float>();
   for (int y = 0; y < hw; ++y)
     for (int x = 0; x < hw; ++x)

@@ -18,6 +18,7 @@
 #include "engine/nn/functional_bilinear_sample.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/bilinear_sample.h"
+#include "engine/ops/cell_binning.h"
 #include "engine/tensor.h"
 #include "engine/vk/recorder.h"
 #include "tests/reference/bilinear_sample.h"
@@ -115,11 +116,11 @@ TEST_F(BilinearSample, EmptyPointsGiveZeroImageGradient) {
   EXPECT_EQ(di.download<float>(), std::vector<float>(90, 0.0f));
 }
 
-// On a loop-limited device (llvmpipe) a corner cell may hold max_samples_per_cell() samples: that many
+// On a loop-limited device (llvmpipe) a corner cell may hold ops::max_entries_per_cell() samples: that many
 // still give the reference gradient; one more turns the 4 texels the cell touches into NaN (a visible
 // refusal), the others stay exact.
 TEST_F(BilinearSample, CrowdedCellAtTheLoopLimit) {
-  const uint32_t max_cell = ops::max_samples_per_cell(ctx().caps());
+  const uint32_t max_cell = ops::max_entries_per_cell(ctx().caps());
   if (max_cell == UINT32_MAX) GTEST_SKIP() << "no loop limit on this device";
   for (const uint32_t crowd : {max_cell, max_cell + 1}) {
     SCOPED_TRACE(crowd);

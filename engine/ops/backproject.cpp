@@ -5,7 +5,7 @@
 #include <string>
 
 #include "engine/ops/basic.h"
-#include "engine/ops/bilinear_sample.h"
+#include "engine/ops/cell_binning.h"
 #include "engine/ops/op_util.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline_cache.h"
@@ -213,8 +213,6 @@ void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const Vox
   const Tensor entry_cell = Tensor::empty(ctx, {entries}, DType::i32, "backproject_entry_cell");
   const Tensor entry_frac = Tensor::empty(ctx, {entries, 2}, DType::f32, "backproject_entry_frac");
   const Tensor cell_count = Tensor::empty(ctx, {texels}, DType::u32, "backproject_cell_count");
-  const Tensor offsets = Tensor::empty(ctx, {texels + 1}, DType::u32, "backproject_offsets");
-  const Tensor list = Tensor::empty(ctx, {entries}, DType::u32, "backproject_list");
   const std::string shape = std::to_string(N) + " voxels x " + shape_string(features.shape());
 
   fill_bits(rec, cell_count, 0u);
@@ -223,16 +221,9 @@ void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const Vox
       pipeline(ctx, "backproject/bin_samples"),
       {cams.arg(kVec4), level.coords.arg(kIvec4), entry_cell.arg(), entry_frac.arg(), cell_count.arg()}, bp,
       grid_1d(uint64_t(entries)), {"backproject_bin", shape, 25.0 * entries, 16.0 * N + 16.0 * entries});
-  const struct { uint32_t cells; } cp{uint32_t(texels)};
-  rec.dispatch(ctx.pipelines().get("volume/exclusive_scan"), {cell_count.arg(), offsets.arg()}, cp, {1, 1, 1},
-               {"backproject_scan", std::to_string(texels), 2.0 * texels, 12.0 * texels});
-  fill_bits(rec, cell_count, 0u);  // reused as the per-cell cursor
-  const struct { uint32_t entries; } ep{uint32_t(entries)};
-  rec.dispatch(pipeline(ctx, "backproject/scatter_entries"),
-               {entry_cell.arg(), offsets.arg(), cell_count.arg(), list.arg()}, ep,
-               grid_1d(uint64_t(entries)), {"backproject_scatter", shape, 0, 16.0 * entries});
-  rec.dispatch(pipeline(ctx, "backproject/sort_cells"), {offsets.arg(), list.arg()}, cp, grid_1d(cp.cells),
-               {"backproject_sort", shape, 0, 8.0 * texels + 8.0 * entries});
+  const CellBins bins = cell_binning(rec, entry_cell, cell_count, {"backproject", shape});
+  const Tensor& offsets = bins.offsets;
+  const Tensor& list = bins.list;
   const Tensor coef = Tensor::empty(ctx, {N * s.quads * 2, 4}, DType::f32, "backproject_grad_coef");
   const struct { uint32_t voxels, channels, quads; } kp{uint32_t(N), s.channels, s.quads};
   const bool vec4 = C % 4 == 0;
@@ -246,7 +237,7 @@ void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const Vox
   const GatherPush gp{uint32_t(texels), s, div_up(s.quads, qg)};
   // Each valid sample is revisited by its 4 texels: weight, bilinear recompute (7 flops per channel) and
   // the gradient c1 + c2 · (s - m) (4 per channel).
-  rec.dispatch(sampling_pipeline(ctx, "backproject/gather_grad", vec4, qg, max_samples_per_cell(ctx.caps())),
+  rec.dispatch(sampling_pipeline(ctx, "backproject/gather_grad", vec4, qg, max_entries_per_cell(ctx.caps())),
                {features.arg(vec4 ? kVec4 : VK_FORMAT_UNDEFINED), offsets.arg(), list.arg(), entry_frac.arg(),
                 coef.arg(kVec4), forward.mean.arg(nc_format), grad_features.arg()},
                gp, grid_1d(uint64_t(texels) * gp.groups),

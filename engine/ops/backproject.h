@@ -66,8 +66,9 @@ BackprojectResult backproject(vk::Recorder& rec, const FragmentGrid& grid, const
                               const BackprojectOptions& options = {});
 
 // grad_features (V, H, W, C) is overwritten with dL/dfeatures. The per-cell ordering that keeps it
-// deterministic takes at most ops::max_samples_per_cell (bilinear_sample.h) samples in one feature-map
-// cell on a device with a loop limit (361 on llvmpipe); the texels next to a fuller cell get NaN. `forward`
+// deterministic takes at most ops::max_entries_per_cell (cell_binning.h) samples in one feature-map
+// cell on a device with a loop limit (361 on llvmpipe); the texels next to a fuller cell get NaN. V H W
+// is at most ops::max_cells() there (refused). `forward`
 // is the result of backproject() on the same inputs (and the same valid_box); grad_mean and grad_std are (N,
 // C).
 void backproject_backward(vk::Recorder& rec, const FragmentGrid& grid, const VoxelLevel& level,

@@ -5,6 +5,7 @@
 
 #include "engine/ops/aliasing.h"
 #include "engine/ops/basic.h"
+#include "engine/ops/cell_binning.h"
 #include "engine/ops/op_util.h"
 #include "engine/ops/rows.h"
 #include "engine/vk/context.h"
@@ -91,14 +92,13 @@ std::string shape_text(const Shape& s) {
   return std::to_string(s.p) + " points x " + shape_string({s.n, s.h, s.w, s.c});
 }
 
-// Backward to the image: bin (pass 1), scan (2), scatter (3), sort (4), gather (6).
+// Backward to the image: bin under the corner cells (bin_points), sort the cells' samples
+// (ops::cell_binning), gather per texel (gather_grad_image).
 void image_gradient(vk::Recorder& rec, const Tensor& points, const Tensor& grad_out, const GradOut& dimage,
                     const Shape& s, const BilinearSampleOptions& o) {
   vk::Context& ctx = points.context();
   const int64_t samples = s.n * s.p, texels = s.n * s.h * s.w, cells = s.n * (s.h + 1) * (s.w + 1);
-  const uint64_t limit = loop_iteration_limit(ctx.caps());
-  // exclusive_scan walks its chunk of cells / 256 twice per invocation.
-  require(2 * uint64_t(div_up(uint64_t(cells), 256)) + 64 <= limit, kOp,
+  require(uint64_t(cells) <= max_cells(ctx.caps()), kOp,
           shape_text(s) + ": too many pixels for the scan's loop limit on device '" + ctx.caps().name + "'");
   if (samples == 0) {
     if (!dimage.accumulate) fill(rec, dimage.tensor, 0.0f);
@@ -107,28 +107,15 @@ void image_gradient(vk::Recorder& rec, const Tensor& points, const Tensor& grad_
   const Tensor entry_cell = Tensor::empty(ctx, {samples}, DType::i32, "bilinear_entry_cell");
   const Tensor entry_frac = Tensor::empty(ctx, {samples, 2}, DType::f32, "bilinear_entry_frac");
   const Tensor cell_count = Tensor::empty(ctx, {cells}, DType::u32, "bilinear_cell_count");
-  const Tensor offsets = Tensor::empty(ctx, {cells + 1}, DType::u32, "bilinear_offsets");
-  const Tensor list = Tensor::empty(ctx, {samples}, DType::u32, "bilinear_list");
   const std::string shape = shape_text(s);
-  const auto linear = [&](const char* shader) -> const vk::Pipeline& {
-    return ctx.pipelines().get(shader, vk::SpecConstants().set(0, kLocal1D));
-  };
-
   fill_bits(rec, cell_count, 0u);
   const Push bp = push_of(s, uint64_t(samples), o);
-  rec.dispatch(linear("bilinear_sample/bin_points"),
+  rec.dispatch(ctx.pipelines().get("bilinear_sample/bin_points", vk::SpecConstants().set(0, kLocal1D)),
                {points.arg(kVec2), entry_cell.arg(), entry_frac.arg(), cell_count.arg()}, bp,
                grid_1d(uint64_t(samples)), {"bilinear_bin", shape, 10.0 * samples, 24.0 * samples});
-  const struct { uint32_t cells; } cp{uint32_t(cells)};
-  rec.dispatch(ctx.pipelines().get("volume/exclusive_scan"), {cell_count.arg(), offsets.arg()}, cp, {1, 1, 1},
-               {"bilinear_scan", std::to_string(cells), 2.0 * cells, 12.0 * cells});
-  fill_bits(rec, cell_count, 0u);  // reused as the per-cell cursor
-  const struct { uint32_t entries; } ep{uint32_t(samples)};
-  rec.dispatch(linear("backproject/scatter_entries"),
-               {entry_cell.arg(), offsets.arg(), cell_count.arg(), list.arg()}, ep,
-               grid_1d(uint64_t(samples)), {"bilinear_scatter", shape, 0, 16.0 * samples});
-  rec.dispatch(linear("backproject/sort_cells"), {offsets.arg(), list.arg()}, cp, grid_1d(cp.cells),
-               {"bilinear_sort", shape, 0, 8.0 * cells + 8.0 * samples});
+  const CellBins bins = cell_binning(rec, entry_cell, cell_count, {"bilinear", shape});
+  const Tensor& offsets = bins.offsets;
+  const Tensor& list = bins.list;
   const bool vec4 = s.c % 4 == 0;
   const Push gp = push_of(s, uint64_t(texels), o);
   const auto& gather =
@@ -136,7 +123,7 @@ void image_gradient(vk::Recorder& rec, const Tensor& points, const Tensor& grad_
                                                                    .set(0, kLocal1D)
                                                                    .set_bool(1, vec4)
                                                                    .set_bool(2, dimage.accumulate)
-                                                                   .set(3, max_samples_per_cell(ctx.caps()))
+                                                                   .set(3, max_entries_per_cell(ctx.caps()))
                                                                    .set(4, quad_group(s)));
   // Each sample is revisited by its 4 texels: weight (3 flops) and a multiply-add per channel.
   rec.dispatch(gather,
@@ -149,15 +136,6 @@ void image_gradient(vk::Recorder& rec, const Tensor& points, const Tensor& grad_
 }
 
 }  // namespace
-
-uint32_t max_samples_per_cell(const vk::DeviceCaps& caps) {
-  const uint64_t limit = loop_iteration_limit(caps);
-  if (limit == UINT64_MAX) return UINT32_MAX;
-  // sort_cells' insertion sort of k entries runs at most k - 1 outer and k (k - 1) / 2 inner iterations.
-  uint64_t k = 1;
-  while ((k + 1) * (k + 2) / 2 + 64 <= limit) ++k;
-  return uint32_t(k);
-}
 
 void bilinear_sample(vk::Recorder& rec, const Tensor& image, const Tensor& points, const Tensor& out,
                      const Tensor& valid, const BilinearSampleOptions& options) {

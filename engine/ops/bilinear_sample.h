@@ -12,20 +12,20 @@
 // point samples 0.
 //
 // Backward (deterministic, no float atomics on any device): the samples are binned by their corner texel
-// (integer-atomic counts, the back-projection's fixed-order scan, scatter and per-cell sort), then every
+// (integer-atomic counts, then ops::cell_binning's fixed-order scan, scatter and per-cell sort), then every
 // texel gathers from its 4 neighbouring cells in a fixed order. On llvmpipe (65535 loop iterations per
-// invocation) a cell sorts at most max_samples_per_cell() samples; a texel next to a fuller cell gets NaN
-// gradients, a loud refusal the caller can see (such crowds — hundreds of samples within one pixel — are
-// far from the op's use). The point gradient is the derivative on the floor side at integer coordinates
-// (where the bilinear kernel has kinks); under border padding it is 0 along an axis where the point was
-// clamped.
+// invocation) a cell sorts at most ops::max_entries_per_cell() samples (engine/ops/cell_binning.h) and the
+// image at most ops::max_cells() corner cells, (H + 1)(W + 1) per map (refused); a texel next to a fuller
+// cell gets NaN gradients, a loud refusal the caller can see (such crowds — hundreds of samples within one
+// pixel — are far from the op's use). The point gradient is the derivative on the floor side at integer
+// coordinates (where the bilinear kernel has kinks); under border padding it is 0 along an axis where the
+// point was clamped.
 #pragma once
 
 #include <cstdint>
 
 #include "engine/ops/grad_out.h"
 #include "engine/tensor.h"
-#include "engine/vk/caps.h"
 
 namespace uniplane::ops {
 
@@ -47,9 +47,5 @@ struct BilinearSampleGrads {
 void bilinear_sample_backward(vk::Recorder& rec, const Tensor& image, const Tensor& points,
                               const Tensor& grad_out, const BilinearSampleGrads& grads,
                               const BilinearSampleOptions& options = {});
-
-// The most samples one corner cell may hold for the image gradient on this device (UINT32_MAX where loops
-// are unlimited).
-uint32_t max_samples_per_cell(const vk::DeviceCaps& caps);
 
 }  // namespace uniplane::ops

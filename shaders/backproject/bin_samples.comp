@@ -3,6 +3,7 @@
 // Backward, pass 1 of 6: one invocation per (voxel n, view v), entry e = n·V + v. A valid sample is
 // binned under its top-left texel ("cell" (v·H + y0)·W + x0): the entry's cell and fractions are stored
 // and the cell's count incremented (an integer atomic: the counts are the same in any order).
+// Passes 2-4 are ops::cell_binning's (engine/ops/cell_binning.h).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(binding = 0) uniform samplerBuffer cameras;

@@ -9,7 +9,7 @@
 // since dm/ds = 1/k and dsd/ds = (s - m) / (k · sd) (zero where the clamp max(var, 0) is active, which
 // only happens when every s equals m, where (s - m) is 0 too). The sample is recomputed, not stored; the
 // per-voxel factors come from grad_coefficients.comp as dL/ds = c1 + c2 · (s - m).
-// A cell holding more than MAX_CELL entries (the most sort_cells orders within the device's loop limit,
+// A cell holding more than MAX_CELL entries (the most cell_binning/sort orders within the device's loop limit,
 // ops::max_samples_per_cell) makes its texels' gradients NaN: loud, never a silently truncated sum.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;

@@ -4,8 +4,8 @@
 // Backward to the image, pass 1 of 6: one invocation per sample e = n·P + p. A sample that can contribute
 // is binned under its corner ("cell" (n·(H+1) + y0+1)·(W+1) + x0+1; corners start at -1 under zeros
 // padding): the entry's cell and fractions are stored and the cell's count incremented (an integer
-// atomic: the counts are the same in any order). Passes 2-4 are the back-projection's: volume/
-// exclusive_scan, backproject/scatter_entries, backproject/sort_cells.
+// atomic: the counts are the same in any order). Passes 2-4 are ops::cell_binning's
+// (engine/ops/cell_binning.h).
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 const bool FEATURES_VEC4 = false;  // taps.glsl's channel reads are unused here

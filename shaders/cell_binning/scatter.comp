@@ -1,8 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Backward, pass 3 of 6: each valid entry takes a slot in its cell's segment of the list (cursor: the
-// zeroed cell counts, incremented atomically). The order within a segment depends on scheduling;
-// sort_cells restores a fixed order.
+// Cell binning (engine/ops/cell_binning.h), pass 2 of 3: each binned entry takes a slot in its cell's
+// segment of the list (cursor: the zeroed cell counts, incremented atomically). The order within a segment
+// depends on scheduling; pass 3 (sort.comp) restores a fixed order.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer EntryCell { int entry_cell[]; };

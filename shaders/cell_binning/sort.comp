@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Backward, pass 4 of 6: one invocation per cell sorts its segment of the list by entry id (insertion
-// sort: segments are short), so the gather sums in a fixed order and the gradients are deterministic.
+// Cell binning (engine/ops/cell_binning.h), pass 3 of 3: one invocation per cell sorts its segment of the
+// list by entry id (insertion sort: segments are short), so a gather over the cell sums in a fixed order.
 #include "index.glsl"
 layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Offsets { uint offsets[]; };
