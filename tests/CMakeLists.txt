@@ -5,9 +5,7 @@ include(GoogleTest)
 
 file(GLOB_RECURSE _ref_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cpp")
 file(GLOB_RECURSE _support_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp")
-# The op families' declarations for the op harness (tests/support/op_harness.h).
-file(GLOB_RECURSE _op_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ops/*.cpp")
-add_library(uniplane_test_support STATIC ${_ref_sources} ${_support_sources} ${_op_sources})
+add_library(uniplane_test_support STATIC ${_ref_sources} ${_support_sources})
 target_include_directories(uniplane_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
 # Real RGB-D frames for tests live beside the checkout (../shared/data), never in the repository.
 target_compile_definitions(uniplane_test_support PUBLIC
@@ -40,9 +38,14 @@ foreach(_test IN LISTS _tests)
     add_dependencies(${_name} uniplane)
   endif()
 endforeach()
-# The op harness's bench rows, from the same declarations as its tests (not a test itself).
+# The op families' declarations for the op harness (tests/support/op_harness.h); their bench cases call
+# the CPU peers in tools/bench. Used by the harness's tests and by its bench rows (not a test itself).
+file(GLOB_RECURSE _op_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ops/*.cpp")
+add_library(uniplane_op_families STATIC ${_op_sources})
+target_link_libraries(uniplane_op_families PUBLIC uniplane_test_support uniplane_bench PRIVATE uniplane_warnings)
+target_link_libraries(op_harness_test PRIVATE uniplane_op_families)
 add_executable(op_bench op_bench.cpp)
-target_link_libraries(op_bench PRIVATE uniplane_test_support uniplane_bench uniplane_warnings)
+target_link_libraries(op_bench PRIVATE uniplane_op_families uniplane_warnings)
 # The library API's test links the API library (the other tests use uniplane_host directly).
 target_link_libraries(reconstructor_test PRIVATE uniplane_api)
 # Fuzz targets of the readers, each replaying its seed corpus as a ctest (tests/fuzz/CMakeLists.txt).

@@ -1,7 +1,6 @@
 // `uniplane bench gemm --tile` through the real executable: a forced rotation tile is the one that runs
 // (its description is printed and the result matches Eigen, else the command fails; validation on, no
 // message), and malformed or out-of-range tiles exit non-zero with one line naming the option and the rule.
-// `uniplane bench attention` on a tiny shape: both paths run and agree, a malformed shape is refused.
 // `uniplane bench decoder` with a tiny JSON config runs every pass; an unknown preset is refused.
 // `uniplane bench raster` on tiny odd sizes: every run printed, the forward agrees with the CPU peer; a
 // malformed size is refused.
@@ -63,19 +62,6 @@ TEST(CliBench, DecoderRunsATinyConfig) {
   const auto bad = run_cli(UNIPLANE_CLI, "bench decoder --preset large --voxels 37");
   EXPECT_NE(bad.exit_code, 0) << bad.output;
   EXPECT_NE(bad.output.find("plane decoder config: cannot open 'large'"), std::string::npos) << bad.output;
-}
-
-TEST(CliBench, AttentionTinyShape) {
-  const auto r =
-      run_cli(UNIPLANE_CLI, "--validation --no-cache bench attention --shapes 16:2:9 --keys 301 --repeats 1");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
-  EXPECT_NE(r.output.find("16/2/9"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("unfused"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("max rel err"), std::string::npos) << r.output;
-  const auto bad = run_cli(UNIPLANE_CLI, "bench attention --shapes 16:2 --keys 301 --repeats 1");
-  EXPECT_NE(bad.exit_code, 0) << bad.output;
-  EXPECT_NE(bad.output.find("must be C:HEADS:NQ"), std::string::npos) << bad.output;
 }
 
 TEST(CliBench, RasterTinyRuns) {

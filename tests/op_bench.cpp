@@ -1,8 +1,12 @@
 // op_bench: the bench rows of the op harness's families (tests/ops/families.cpp), from the same
 // declarations as their tests: per bench case the median device time of the forward (and of an explicit
-// backward) over --repeats runs, with GFLOP/s and GB/s from the FLOPs and bytes the case declares.
+// backward) over --repeats runs, with GFLOP/s and GB/s from the FLOPs and bytes the case declares (where it
+// declares none: those its dispatches declare to the profiler), the device memory of the op's temporaries,
+// and the case's CPU peer (median ms, and its time over the device's: > 1 the device is faster).
 //   op_bench [--family NAME] [--repeats N] [--device D]
 // Exits 2 on a bad argument, 1 if a case fails.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -12,6 +16,7 @@
 
 #include "engine/tensor.h"
 #include "engine/vk/context.h"
+#include "engine/vk/memory.h"
 #include "engine/vk/recorder.h"
 #include "tests/ops/families.h"
 #include "tests/support/op_harness.h"
@@ -21,29 +26,68 @@ namespace {
 
 using namespace uniplane;
 
-struct BenchRow {
-  double forward_ms = 0, backward_ms = 0;  // medians of the summed device time; backward 0 if none
+struct Pass {
+  double ms = 0, flops = 0, bytes = 0, temp_mb = 0;  // ms: median of the summed device time
 };
+struct BenchRow {
+  Pass forward, backward;  // backward.ms 0 if none
+  std::vector<test::OpCase::PeerTiming> peers;
+};
+
+// Device memory a recording holds beyond what it returns: the op's temporaries stay alive in the recorder
+// until the submit completes, so the bytes in use after recording, less before and less the returned
+// tensors, are their total (the largest over the timed repeats; the warm-up's first-use allocations, such
+// as a case's constants, are not the op's).
+struct TempMeter {
+  vk::Context& ctx;
+  uint64_t before = 0;
+  int runs = 0;
+  double peak_mb = 0;
+  void start() { before = ctx.memory().stats().used_bytes; }
+  void stop(const std::vector<Tensor>& returned) {
+    if (runs++ == 0) return;
+    double bytes = double(ctx.memory().stats().used_bytes) - double(before);
+    for (const Tensor& t : returned)
+      if (t.defined()) bytes -= double(t.bytes());
+    peak_mb = std::max(peak_mb, bytes / (1 << 20));
+  }
+};
+
+Pass pass(const bench::ProfiledTiming& t, double declared_flops, double declared_bytes, const TempMeter& m) {
+  return {t.gpu_ms, declared_flops > 0 ? declared_flops : t.flops,
+          declared_bytes > 0 ? declared_bytes : t.bytes, m.peak_mb};
+}
 
 // ctx must have the profiler on. The backward is timed for explicit backwards only (a tape's would include
 // the tape's own gradient fills).
 BenchRow bench_case(vk::Context& ctx, const test::OpCase& c, int repeats) {
-  const std::vector<Tensor> x = test::upload_inputs(ctx, c, test::draw_inputs(c));
+  const std::vector<std::vector<float>> values = test::draw_inputs(c);
+  const std::vector<Tensor> x = test::upload_inputs(ctx, c, values);
   BenchRow row;
   std::vector<Tensor> y;
-  row.forward_ms = bench::time_profiled(ctx, repeats, [&] {
-                     vk::Recorder rec(ctx);
-                     y = c.forward(rec, nullptr, x);
-                     rec.submit_and_wait();
-                   }).gpu_ms;
+  TempMeter mf{ctx}, mb{ctx};
+  row.forward = pass(bench::time_profiled(ctx, repeats,
+                                          [&] {
+                                            vk::Recorder rec(ctx);
+                                            mf.start();
+                                            y = c.forward(rec, nullptr, x);
+                                            mf.stop(y);
+                                            rec.submit_and_wait();
+                                          }),
+                     c.flops, c.bytes, mf);
   if (c.backward_via == test::OpCase::Backward::explicit_op) {
     const Tensor dy = test::upstream_gradient(ctx, c, y[0]);
-    row.backward_ms = bench::time_profiled(ctx, repeats, [&] {
-                        vk::Recorder rec(ctx);
-                        c.backward(rec, x, y, dy);
-                        rec.submit_and_wait();
-                      }).gpu_ms;
+    row.backward = pass(bench::time_profiled(ctx, repeats,
+                                             [&] {
+                                               vk::Recorder rec(ctx);
+                                               mb.start();
+                                               const std::vector<Tensor> dx = c.backward(rec, x, y, dy);
+                                               mb.stop(dx);
+                                               rec.submit_and_wait();
+                                             }),
+                        c.backward_flops, c.backward_bytes, mb);
   }
+  if (c.cpu_peer) row.peers = c.cpu_peer(values, repeats);
   return row;
 }
 
@@ -58,8 +102,13 @@ int usage(const std::string& why) {
   return 2;
 }
 
-std::string rate(double amount, double ms) {
-  return ms > 0 && amount > 0 ? uniplane::bench::fmt("%8.2f", amount / (ms * 1e6)) : "       -";
+std::string rate(const char* format, double amount, double ms) {
+  return ms > 0 && amount > 0 ? uniplane::bench::fmt(format, amount / (ms * 1e6)) : "       -";
+}
+
+std::string columns(const Pass& p) {
+  return uniplane::bench::fmt("%9.3f", p.ms) + " " + rate("%8.2f", p.flops, p.ms) + " " +
+         rate("%7.2f", p.bytes, p.ms) + " " + uniplane::bench::fmt("%8.3f", p.temp_mb);
 }
 
 }  // namespace
@@ -87,20 +136,24 @@ int main(int argc, char** argv) {
     co.device = o.device;
     vk::Context ctx(co);
     bool found = o.family.empty();
-    std::printf("%-20s %-30s %9s %8s %8s %9s %8s %8s\n", "family", "case", "fwd ms", "GFLOP/s", "GB/s",
-                "bwd ms", "GFLOP/s", "GB/s");
+    std::printf("%-16s %-34s %9s %8s %7s %8s %9s %8s %7s %8s\n", "family", "case", "fwd ms", "GFLOP/s",
+                "GB/s", "temp MB", "bwd ms", "GFLOP/s", "GB/s", "temp MB");
     for (const test::OpFamily& f : test::op_families()) {
       if (!o.family.empty() && f.name != o.family) continue;
       found = true;
       for (const test::OpCase& c : f.bench_cases()) {
         if (c.supported && !c.supported(ctx)) continue;
         const BenchRow r = bench_case(ctx, c, o.repeats);
-        std::printf("%-20s %-30s %9.3f %s %s", f.name.c_str(), c.name.c_str(), r.forward_ms,
-                    rate(c.flops, r.forward_ms).c_str(), rate(c.bytes, r.forward_ms).c_str());
-        if (r.backward_ms > 0)
-          std::printf(" %9.3f %s %s", r.backward_ms, rate(c.backward_flops, r.backward_ms).c_str(),
-                      rate(c.backward_bytes, r.backward_ms).c_str());
+        std::printf("%-16s %-34s %s", f.name.c_str(), c.name.c_str(), columns(r.forward).c_str());
+        if (r.backward.ms > 0) std::printf(" %s", columns(r.backward).c_str());
         std::printf("\n");
+        for (const test::OpCase::PeerTiming& p : r.peers) {
+          std::printf("%-16s   CPU %-30s %9.3f (device %.2fx)", "", p.name.c_str(), p.forward_ms,
+                      p.forward_ms / r.forward.ms);
+          if (p.backward_ms > 0 && r.backward.ms > 0)
+            std::printf("   backward %9.3f (device %.2fx)", p.backward_ms, p.backward_ms / r.backward.ms);
+          std::printf("\n");
+        }
       }
     }
     if (!found) return usage("no op family '" + o.family + "'");

@@ -7,7 +7,7 @@
 // Output channel co belongs to group co / (Cout / groups) and reads input channels
 // [g Cin/groups, (g+1) Cin/groups).
 //
-// Schemes (conv2d_scheme names the one used; the choice was measured, see `uniplane bench conv2d`):
+// Schemes (conv2d_scheme names the one used; measured by tests/op_bench --family conv2d):
 //  - "gemm":        groups 1, 1x1, stride 1, no padding: y (N H W x Cout) = x (N H W x Cin) W^T, one
 //  ops::gemm.
 //  - "implicit-gemm": other groups-1 convolutions where ops::gemm uses its packed (rotate) kernel (CPU

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "engine/nn/functional_attention.h"
 #include "engine/ops/attention.h"
@@ -80,8 +82,58 @@ std::vector<OpCase> test_cases() {
   return out;
 }
 
+// The plane decoder's masked cross-attention: the small model (C 64, 4 heads, 32 queries) and the paper's
+// (C 256, 8 heads, 100 queries) at 16k and 64k keys under a uniform random mask with 30 % of the bits set,
+// fused (online softmax over key chunks) and unfused (GEMM + softmax + GEMM, the scores in memory), forward
+// and backward. FLOPs as counted for attention: 4 Nq Nk C forward (QK^T, PV), 10 Nq Nk C backward (QK^T,
+// dO V^T, P^T dO, dS K, dS^T Q; the fused kernel's recomputations not counted).
+OpCase bench_case(int64_t channels, int64_t heads, int64_t nq, int64_t nk, ops::AttentionKernel kernel) {
+  const ref::AttentionShape s{nq, nk, heads, channels / heads};
+  OpCase c = attention_case({s, false, 0}, kernel, false, 7);
+  char name[80];
+  std::snprintf(name, sizeof name, "C%lld_h%lld_q%lld_k%lld_%s", (long long)channels, (long long)heads,
+                (long long)nq, (long long)nk, kernel == ops::AttentionKernel::fused ? "fused" : "unfused");
+  c.name = name;
+  const int64_t words = (nk + 31) / 32;
+  std::vector<uint32_t> mask(size_t(nq * words), 0u);
+  nn::Rng rng(7, "attention.bench_mask");
+  for (int64_t i = 0; i < nq; ++i)
+    for (int64_t j = 0; j < nk; ++j)
+      if (rng.uniform(0, 1) < 0.3) mask[size_t(i * words + j / 32)] |= 1u << (j % 32);
+  ops::AttentionOptions o;
+  o.heads = heads;
+  o.kernel = kernel;
+  // The mask is uploaded once, on the first run, and shared by the forward and the backward.
+  auto m = std::make_shared<Tensor>();
+  c.forward = [s, words, mask, o, m](vk::Recorder& rec, nn::Tape*, const std::vector<Tensor>& x) {
+    vk::Context& ctx = x[0].context();
+    if (!m->defined()) *m = Tensor::from(ctx, {s.nq, words}, mask, "mask");
+    const Tensor out = Tensor::empty(ctx, x[0].shape(), DType::f32, "out");
+    const Tensor lse = Tensor::empty(ctx, {s.heads, s.nq}, DType::f32, "lse");
+    ops::attention_forward(rec, x[0], x[1], x[2], *m, out, lse, o);
+    return std::vector<Tensor>{out, lse};
+  };
+  c.backward_via = OpCase::Backward::explicit_op;
+  c.backward = [o, m](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>& y,
+                      const Tensor& dy) {
+    vk::Context& ctx = x[0].context();
+    std::vector<Tensor> g;
+    for (const Tensor& t : x) g.push_back(Tensor::empty(ctx, t.shape(), DType::f32, "d" + t.name()));
+    ops::attention_backward(rec, x[0], x[1], x[2], *m, y[0], y[1], dy,
+                            {{g[0], false}, {g[1], false}, {g[2], false}}, o);
+    return g;
+  };
+  c.flops = 4.0 * double(nq) * double(nk) * double(channels);
+  c.backward_flops = 2.5 * c.flops;
+  return c;
+}
+
 std::vector<OpCase> bench_cases() {
-  return {attention_case({{100, 4800, 8, 32}, true, 0}, ops::AttentionKernel::automatic, false, 1)};
+  std::vector<OpCase> out;
+  for (const auto& [channels, heads, nq] : {std::tuple<int64_t, int64_t, int64_t>{64, 4, 32}, {256, 8, 100}})
+    for (const int64_t nk : {16384, 65536})
+      for (const auto kernel : kKernels) out.push_back(bench_case(channels, heads, nq, nk, kernel));
+  return out;
 }
 
 }  // namespace

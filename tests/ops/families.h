@@ -10,6 +10,7 @@ namespace uniplane::test {
 
 OpFamily attention_family();            // tests/ops/attention.cpp
 OpFamily bilinear_sample_family();      // tests/ops/bilinear_sample.cpp
+OpFamily conv2d_family();               // tests/ops/conv2d.cpp
 OpFamily elementwise_family();          // tests/ops/elementwise.cpp
 OpFamily layer_norm_family();           // tests/ops/layer_norm.cpp
 OpFamily linear_family();               // tests/ops/linear.cpp

@@ -7,7 +7,8 @@
 //    double reference (ref::central_difference),
 //  - the cost check (in both, on a profiled context): the FLOPs and bytes the dispatches report to the
 //    profiler against the declared ones,
-//  - the bench row (tests/op_bench.cpp): device ms, GFLOP/s and GB/s of the forward and the backward.
+//  - the bench row (tests/op_bench.cpp): device ms, GFLOP/s, GB/s and temporaries of the forward and the
+//    explicit backward, beside the case's CPU peer when it has one.
 // The families' declarations live in tests/ops/ and are listed once in tests/ops/families.cpp; the
 // generated tests are tests/op_harness_test.cpp.
 #pragma once
@@ -79,6 +80,14 @@ struct OpCase {
   // False where the dispatches' costs follow a kernel's own work split (chunk counts chosen from the
   // device), which a declaration would only copy; the bench rows then report device time alone.
   bool check_cost = true;
+
+  // Bench cases only: a CPU peer of the case (tools/bench) that op_bench times beside the device, on the
+  // drawn inputs (after `prepare`), over `repeats` runs; one row per peer configuration (e.g. thread count).
+  struct PeerTiming {
+    std::string name;
+    double forward_ms = 0, backward_ms = 0;  // medians; 0 where the peer has no such pass
+  };
+  std::function<std::vector<PeerTiming>(const std::vector<std::vector<float>>& x, int repeats)> cpu_peer;
 };
 
 struct OpFamily {

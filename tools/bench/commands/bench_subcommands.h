@@ -24,7 +24,6 @@ void run_checked_bench(const RunOptions& g, const std::function<int(vk::Context&
                        const std::string& mismatch);
 
 void add_bench_train_mlp(CLI::App& bench, RunOptions& g);    // cmd_bench_train_mlp.cpp
-void add_bench_conv2d(CLI::App& bench, RunOptions& g);       // cmd_bench_conv2d.cpp
 void add_bench_backbone(CLI::App& bench, RunOptions& g);     // cmd_bench_backbone.cpp
 void add_bench_backproject(CLI::App& bench, RunOptions& g);  // cmd_bench_backproject.cpp
 void add_bench_kernel_map(CLI::App& bench, RunOptions& g);   // cmd_bench_kernel_map.cpp
@@ -32,8 +31,6 @@ void add_bench_alloc(CLI::App& bench, RunOptions& g);        // cmd_bench_alloc.
 void add_bench_sparse(CLI::App& bench, RunOptions& g);       // cmd_bench_sparse.cpp
 void add_bench_fragment(CLI::App& bench, RunOptions& g);     // cmd_bench_fragment.cpp
 void add_bench_point_voxel(CLI::App& bench, RunOptions& g);  // cmd_bench_point_voxel.cpp
-void add_bench_bilinear(CLI::App& bench, RunOptions& g);     // cmd_bench_bilinear.cpp
-void add_bench_attention(CLI::App& bench, RunOptions& g);    // cmd_bench_attention.cpp
 void add_bench_decoder(CLI::App& bench, RunOptions& g);      // cmd_bench_decoder.cpp
 void add_bench_raster(CLI::App& bench, RunOptions& g);       // cmd_bench_raster.cpp
 void add_bench_train_step(CLI::App& bench, RunOptions& g);   // cmd_bench_train_step.cpp

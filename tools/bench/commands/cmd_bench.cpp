@@ -63,15 +63,12 @@ void add_bench_command(CLI::App& app, RunOptions& g) {
   add_bench_gemm(*bench, g);
   add_bench_train_mlp(*bench, g);
   add_bench_backproject(*bench, g);
-  add_bench_conv2d(*bench, g);
   add_bench_kernel_map(*bench, g);
   add_bench_alloc(*bench, g);
   add_bench_sparse(*bench, g);
   add_bench_point_voxel(*bench, g);
   add_bench_backbone(*bench, g);
   add_bench_fragment(*bench, g);
-  add_bench_bilinear(*bench, g);
-  add_bench_attention(*bench, g);
   add_bench_decoder(*bench, g);
   add_bench_raster(*bench, g);
   add_bench_train_step(*bench, g);
