@@ -34,22 +34,19 @@ struct BenchRow {
   std::vector<test::OpCase::PeerTiming> peers;
 };
 
-// Device memory a recording holds beyond what it returns: the op's temporaries stay alive in the recorder
-// until the submit completes, so the bytes in use after recording, less before and less the returned
-// tensors, are their total (the largest over the timed repeats; the warm-up's first-use allocations, such
-// as a case's constants, are not the op's).
+// Device memory a recording allocates: the op's temporaries stay alive in the recorder until the submit
+// completes, so the bytes in use after recording less those before are their total, with the outputs
+// where they take new memory (small ones come from blocks already in use). The largest over the timed
+// repeats; the warm-up's first-use allocations (a case's constants) are not the op's.
 struct TempMeter {
   vk::Context& ctx;
   uint64_t before = 0;
   int runs = 0;
   double peak_mb = 0;
   void start() { before = ctx.memory().stats().used_bytes; }
-  void stop(const std::vector<Tensor>& returned) {
+  void stop() {
     if (runs++ == 0) return;
-    double bytes = double(ctx.memory().stats().used_bytes) - double(before);
-    for (const Tensor& t : returned)
-      if (t.defined()) bytes -= double(t.bytes());
-    peak_mb = std::max(peak_mb, bytes / (1 << 20));
+    peak_mb = std::max(peak_mb, (double(ctx.memory().stats().used_bytes) - double(before)) / (1 << 20));
   }
 };
 
@@ -71,7 +68,7 @@ BenchRow bench_case(vk::Context& ctx, const test::OpCase& c, int repeats) {
                                             vk::Recorder rec(ctx);
                                             mf.start();
                                             y = c.forward(rec, nullptr, x);
-                                            mf.stop(y);
+                                            mf.stop();
                                             rec.submit_and_wait();
                                           }),
                      c.flops, c.bytes, mf);
@@ -82,7 +79,7 @@ BenchRow bench_case(vk::Context& ctx, const test::OpCase& c, int repeats) {
                                                vk::Recorder rec(ctx);
                                                mb.start();
                                                const std::vector<Tensor> dx = c.backward(rec, x, y, dy);
-                                               mb.stop(dx);
+                                               mb.stop();
                                                rec.submit_and_wait();
                                              }),
                         c.backward_flops, c.backward_bytes, mb);

@@ -2,21 +2,17 @@
 // (tests/reference/point_voxel.h): random point sets at stride 1 and 2 (a point outside the fragment, a
 // negative one), coarse sets at 2s, 4s and 8s that miss corners and cells, points with no corner at
 // all, empty sets. The map is compared exactly (rows, counts) and to 1e-6 (weights); features to
-// 1e-5 + 1e-5 |want|. The tape wrappers are checked against central finite differences (h = 1e-6) of
-// the same chain built from the references, tolerance 1e-5 · max|g| + 1e-4 |g|.
+// 1e-5 + 1e-5 |want|. The tape wrappers against central differences are op-harness cases
+// (tests/ops/point_voxel.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
-#include "engine/nn/functional_elementwise.h"
-#include "engine/nn/functional_losses.h"
-#include "engine/nn/functional_point_voxel.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/point_voxel.h"
 #include "engine/ops/rows.h"
 #include "tests/reference/compare.h"
-#include "tests/reference/losses.h"
 #include "tests/reference/point_voxel.h"
 #include "tests/reference/sparse_voxels.h"
 #include "tests/support/random_vectors.h"
@@ -26,7 +22,6 @@ namespace uniplane {
 namespace {
 
 using ref::Coord;
-using test::max_abs;
 using test::random_floats;
 using test::widen;
 
@@ -169,69 +164,6 @@ TEST_F(PointVoxelTest, RefusesBadStrides) {
   if (ops::loop_iteration_limit(ctx().caps()) < 8 * 32 * 32 * 32) {
     EXPECT_THROW(ops::point_voxel_map(rec, grid, upload(ctx(), one, 1), upload(ctx(), one, 32)), Error);
   }
-}
-
-// loss = mse(devoxelize(voxelize_mean(x) + y) + devoxelize(y) + x, target): x reaches the loss through
-// both ops and directly, y through devoxelize twice, so both backwards also accumulate. C = 3 runs the
-// scalar kernels, C = 4 the rgba32f ones.
-void check_tape(vk::Context& ctx, int64_t ch) {
-  SCOPED_TRACE("C " + std::to_string(ch));
-  std::mt19937 crng(41);
-  const ops::FragmentGrid grid{{0, 0, 0}, 0.04, {9, 7, 6}};
-  const auto points = random_set(crng, grid, 1, 0.35), coarse = random_set(crng, grid, 4, 0.7);
-  const int64_t np = int64_t(points.size()), nv = int64_t(coarse.size());
-  nn::Rng rng(8);
-  const auto xv = random_floats(rng, size_t(np * ch)), yv = random_floats(rng, size_t(nv * ch)),
-             tv = random_floats(rng, size_t(np * ch));
-  const Tensor x = Tensor::from(ctx, {np, ch}, xv, "x"), y = Tensor::from(ctx, {nv, ch}, yv, "y"),
-               target = Tensor::from(ctx, {np, ch}, tv, "target");
-  nn::Tape tape(ctx);
-  tape.track(x);
-  tape.track(y);
-  vk::Recorder rec(ctx);
-  const ops::PointVoxelMap m =
-      ops::point_voxel_map(rec, grid, upload(ctx, points, 1), upload(ctx, coarse, 4));
-  const Tensor direct = nn::devoxelize(rec, &tape, m, y);
-  const Tensor v = nn::voxelize_mean(rec, &tape, m, x);
-  const Tensor through = nn::devoxelize(rec, &tape, m, nn::add(rec, &tape, v, y));
-  const Tensor q = nn::add(rec, &tape, nn::add(rec, &tape, through, direct), x);
-  const Tensor loss = nn::mse_loss(rec, &tape, q, target);
-  tape.backward(rec, loss);
-  rec.submit_and_wait();
-
-  const auto rm = ref::point_voxel_map(grid, points, 1, coarse, 4);
-  auto xd = widen(xv), yd = widen(yv);
-  const auto ref_loss = [&] {
-    auto s = ref::voxelize_mean(rm, xd, ch);
-    for (size_t i = 0; i < s.size(); ++i) s[i] += yd[i];
-    auto out = ref::devoxelize(rm, s, ch);
-    const auto d = ref::devoxelize(rm, yd, ch);
-    for (size_t i = 0; i < out.size(); ++i) out[i] += d[i] + xd[i];
-    return ref::mse(out, widen(tv));
-  };
-  EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-5 * std::max(1.0, ref_loss()));
-  for (const auto& [t, p] : {std::pair{&x, &xd}, std::pair{&y, &yd}}) {
-    SCOPED_TRACE(t->name());
-    std::vector<double> want(p->size());
-    for (size_t i = 0; i < p->size(); ++i) {
-      const double keep = (*p)[i], step = 1e-6;
-      (*p)[i] = keep + step;
-      const double lp = ref_loss();
-      (*p)[i] = keep - step;
-      const double lm = ref_loss();
-      (*p)[i] = keep;
-      want[i] = (lp - lm) / (2 * step);
-    }
-    const Tensor* grad = tape.find_grad(*t);
-    ASSERT_NE(grad, nullptr);
-    EXPECT_GT(max_abs(want), 0.0);
-    EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-5 * max_abs(want), 1e-4));
-  }
-}
-
-TEST_F(PointVoxelTest, TapeGradientsMatchFiniteDifferences) {
-  check_tape(ctx(), 3);
-  check_tape(ctx(), 4);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ OpFamily elementwise_family();          // tests/ops/elementwise.cpp
 OpFamily layer_norm_family();           // tests/ops/layer_norm.cpp
 OpFamily linear_family();               // tests/ops/linear.cpp
 OpFamily losses_family();               // tests/ops/losses.cpp
+OpFamily point_voxel_family();          // tests/ops/point_voxel.cpp
 OpFamily positional_encoding_family();  // tests/ops/positional_encoding.cpp
 OpFamily reduce_family();               // tests/ops/reduce.cpp
 OpFamily softmax_family();              // tests/ops/softmax.cpp

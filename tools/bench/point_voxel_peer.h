@@ -1,7 +1,8 @@
-// The CPU peer of `uniplane bench point-voxel`: SPVCNN's point branch (engine/ops/point_voxel.h) as plain
-// float loops built for this CPU (point_voxel_peer.cpp gets -O3 -march=native), parallelised with OpenMP.
-// Both backwards gather through transposed lists built once, untimed (part of the map, as the engine's
-// index grid is), so every pass is deterministic and needs no atomics.
+// The CPU peer of the point-voxel bench rows (tests/ops/point_voxel.cpp, run by tests/op_bench): SPVCNN's
+// point branch (engine/ops/point_voxel.h) as plain float loops built for this CPU (point_voxel_peer.cpp gets
+// -O3 -march=native), parallelised with OpenMP. Both backwards gather through transposed lists built once,
+// untimed (part of the map, as the engine's index grid is), so every pass is deterministic and needs no
+// atomics.
 #pragma once
 
 #include <cstdint>

@@ -30,7 +30,6 @@ void add_bench_kernel_map(CLI::App& bench, RunOptions& g);   // cmd_bench_kernel
 void add_bench_alloc(CLI::App& bench, RunOptions& g);        // cmd_bench_alloc.cpp
 void add_bench_sparse(CLI::App& bench, RunOptions& g);       // cmd_bench_sparse.cpp
 void add_bench_fragment(CLI::App& bench, RunOptions& g);     // cmd_bench_fragment.cpp
-void add_bench_point_voxel(CLI::App& bench, RunOptions& g);  // cmd_bench_point_voxel.cpp
 void add_bench_decoder(CLI::App& bench, RunOptions& g);      // cmd_bench_decoder.cpp
 void add_bench_raster(CLI::App& bench, RunOptions& g);       // cmd_bench_raster.cpp
 void add_bench_train_step(CLI::App& bench, RunOptions& g);   // cmd_bench_train_step.cpp

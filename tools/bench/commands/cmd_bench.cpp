@@ -66,7 +66,6 @@ void add_bench_command(CLI::App& app, RunOptions& g) {
   add_bench_kernel_map(*bench, g);
   add_bench_alloc(*bench, g);
   add_bench_sparse(*bench, g);
-  add_bench_point_voxel(*bench, g);
   add_bench_backbone(*bench, g);
   add_bench_fragment(*bench, g);
   add_bench_decoder(*bench, g);
