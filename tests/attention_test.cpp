@@ -1,8 +1,8 @@
 // ops::attention_backward (fused and unfused) and attention_mask_from_logits against the double reference
 // (tests/reference/attention.h) on fixed seeds and the odd shapes and masks of
-// tests/support/attention_cases.h; chunkings and fused == unfused; bit-identical repeated fused
-// backwards; partial gradients; bad shapes throw. The forward on every shape and kernel and the tape
-// wrapper's gradients against central differences are op-harness cases (tests/ops/attention.cpp).
+// tests/support/attention_cases.h; the chunk count; bit-identical repeated fused backwards; partial
+// gradients; bad shapes throw. The forward on every shape and kernel and the tape wrapper's gradients against
+// central differences are op-harness cases (tests/ops/attention.cpp).
 //
 // Tolerances: inputs in [-1, 1], so scores stay within a few units and every output is a convex
 // combination of values below 1: out atol 2e-5 + 1e-4 relative (float sums of up to a few hundred
@@ -82,35 +82,8 @@ std::string name_of(const Case& c) {
 
 const ops::AttentionKernel kKernels[] = {ops::AttentionKernel::fused, ops::AttentionKernel::unfused};
 
-TEST_F(Attention, ChunkingsAgree) {
-  const Case base{{11, 301, 2, 8}, true, 0};
-  nn::Rng rng(22);
-  const Inputs in = random_inputs(rng, base);
-  const Device d = upload(ctx(), base, in);
-  std::vector<float> first;
-  for (const int64_t chunk : {0, 8, 16, 56, 304, 1024}) {
-    SCOPED_TRACE(chunk);
-    Case c = base;
-    c.chunk_keys = chunk;
-    const Tensor out = Tensor::empty(ctx(), {11, 16}, DType::f32, "out");
-    const Tensor lse = Tensor::empty(ctx(), {2, 11}, DType::f32, "lse");
-    vk::Recorder rec(ctx());
-    ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse, options_of(c, ops::AttentionKernel::fused));
-    rec.submit_and_wait();
-    const auto got = out.download<float>();
-    if (first.empty())
-      first = got;
-    else
-      EXPECT_TRUE(ref::all_close(got, widen(first), 1e-6, 1e-5));
-  }
-  // The unfused kernel computes the same attention.
-  const Tensor out = Tensor::empty(ctx(), {11, 16}, DType::f32, "out");
-  const Tensor lse = Tensor::empty(ctx(), {2, 11}, DType::f32, "lse");
-  vk::Recorder rec(ctx());
-  ops::attention_forward(rec, d.q, d.k, d.v, d.mask, out, lse,
-                         options_of(base, ops::AttentionKernel::unfused));
-  rec.submit_and_wait();
-  EXPECT_TRUE(ref::all_close(out.download<float>(), widen(first), 2e-5, 1e-4)) << "fused vs unfused";
+// 301 keys in chunks of 8: 38 chunks (the chunkings themselves are op-harness cases).
+TEST_F(Attention, ChunkCount) {
   EXPECT_EQ(ops::attention_chunking(ctx(), 11, 301, options_of({{11, 301, 2, 8}, true, 8}, {})).chunks, 38);
 }
 

@@ -10,6 +10,7 @@ const std::vector<AttentionCase>& attention_cases() {
       {{12, 12, 4, 8}, false, 8},  // self-attention shape
       {{3, 5, 2, 4}, true, 0},     // fewer keys than one step of 8
       {{6, 64, 2, 4}, true, 16},   // whole mask words only
+      {{11, 301, 2, 8}, true, 56},  {{11, 301, 2, 8}, true, 304}, {{11, 301, 2, 8}, true, 1024},  // chunkings
   };
   return cases;
 }

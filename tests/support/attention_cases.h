@@ -16,7 +16,7 @@ struct AttentionCase {
 };
 
 // Nq not a multiple of 8, Nk not a multiple of 8 or 32, heads 1/2/4, head_dim 4..64, forced tiny chunks
-// so the combine sees many partials.
+// so the combine sees many partials, and one shape in chunks of 56, 304 and 1024 keys (one chunk).
 const std::vector<AttentionCase>& attention_cases();
 
 // (nq, ceil(nk / 32)) words, ~30% of the bits set; row 0 fully blocked (attends every key), row 1 fully
