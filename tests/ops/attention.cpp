@@ -114,14 +114,17 @@ OpCase bench_case(int64_t channels, int64_t heads, int64_t nq, int64_t nk, ops::
     return std::vector<Tensor>{out, lse};
   };
   c.backward_via = OpCase::Backward::explicit_op;
-  c.backward = [o, m](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>& y,
-                      const Tensor& dy) {
-    vk::Context& ctx = x[0].context();
-    std::vector<Tensor> g;
-    for (const Tensor& t : x) g.push_back(Tensor::empty(ctx, t.shape(), DType::f32, "d" + t.name()));
+  // The gradients too are allocated on the first run, so the temporaries column counts the op's own.
+  auto g = std::make_shared<std::vector<Tensor>>();
+  c.backward = [o, m, g](vk::Recorder& rec, const std::vector<Tensor>& x, const std::vector<Tensor>& y,
+                         const Tensor& dy) {
+    if (g->empty())
+      for (const Tensor& t : x)
+        g->push_back(Tensor::empty(t.context(), t.shape(), DType::f32, "d" + t.name()));
+    const std::vector<Tensor>& d = *g;
     ops::attention_backward(rec, x[0], x[1], x[2], *m, y[0], y[1], dy,
-                            {{g[0], false}, {g[1], false}, {g[2], false}}, o);
-    return g;
+                            {{d[0], false}, {d[1], false}, {d[2], false}}, o);
+    return d;
   };
   c.flops = 4.0 * double(nq) * double(nk) * double(channels);
   c.backward_flops = 2.5 * c.flops;
