@@ -2,7 +2,7 @@
 # with CMAKE_PREFIX_PATH=P; the imported target UniPlane::uniplane), the `uniplane` CLI and the bundled
 # model:
 #   P/include/uniplane/reconstructor.h, P/include/engine/util/error.h the public header and its Error type
-#   P/lib/libuniplane_{api,host,engine}.a                           static libraries (shaders embedded)
+#   P/lib/libuniplane_{api,host,host_io,engine,engine_io}.a         static libraries (shaders embedded)
 #   P/lib/cmake/UniPlane/                                           config, version and target files
 #   P/share/uniplane/models/uniplane-cpu.safetensors                the bundled model
 #   P/bin/uniplane
@@ -13,7 +13,8 @@ include(CMakePackageConfigHelpers)
 set(UNIPLANE_MODELS_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/uniplane/models")
 set(UNIPLANE_CMAKE_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/UniPlane")
 
-install(TARGETS uniplane_api uniplane_host uniplane_engine uniplane_warnings EXPORT UniPlaneTargets
+install(TARGETS uniplane_api uniplane_host uniplane_host_io uniplane_engine uniplane_engine_io uniplane_warnings
+        EXPORT UniPlaneTargets
         ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS uniplane RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(FILES "${PROJECT_SOURCE_DIR}/include/uniplane/reconstructor.h"

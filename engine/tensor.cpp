@@ -4,39 +4,6 @@
 
 namespace uniplane {
 
-size_t dtype_size(DType t) {
-  return t == DType::f16 ? 2 : 4;
-}
-
-const char* dtype_name(DType t) {
-  switch (t) {
-    case DType::f32:
-      return "f32";
-    case DType::f16:
-      return "f16";
-    case DType::i32:
-      return "i32";
-    case DType::u32:
-      return "u32";
-  }
-  return "?";
-}
-
-std::string shape_string(const Shape& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (i) out.push_back('x');
-    out.append(std::to_string(s[i]));
-  }
-  return out.empty() ? "scalar" : out;
-}
-
-int64_t shape_numel(const Shape& s) {
-  int64_t n = 1;
-  for (int64_t d : s) n *= d;
-  return n;
-}
-
 Tensor Tensor::empty(vk::Context& ctx, Shape shape, DType dtype, std::string name) {
   for (int64_t d : shape)
     if (d < 0) throw Error("tensor '" + name + "': negative dimension in shape " + shape_string(shape));

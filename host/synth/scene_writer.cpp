@@ -49,10 +49,6 @@ SynthWriteResult write_into(vk::Context& ctx, const std::string& dir, const fs::
 
 }  // namespace
 
-uint64_t scene_seed(uint64_t seed, int index) {
-  return index == 0 ? seed : derive_seed(seed, 1000 + uint64_t(index));
-}
-
 SynthWriteResult write_synth_scene(vk::Context& ctx, const std::string& dir, uint64_t seed,
                                    const SynthWriteOptions& o, const SynthProgress& progress) {
   if (o.frames < 1 || o.width < 8 || o.height < 8)

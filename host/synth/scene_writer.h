@@ -14,6 +14,7 @@
 #include "host/synth/camera_path.h"
 #include "host/synth/gpu_renderer.h"
 #include "host/synth/scene_generator.h"
+#include "host/synth/synth_rng.h"
 
 namespace uniplane::host::synth {
 
@@ -44,7 +45,10 @@ using SynthProgress = std::function<void(int done, int total, double ms_per_fram
 SynthWriteResult write_synth_scene(vk::Context& ctx, const std::string& dir, uint64_t seed,
                                    const SynthWriteOptions& options, const SynthProgress& progress = {});
 
-// The seed of scene `index` of a run started with `seed` (scene 0 uses seed itself).
-uint64_t scene_seed(uint64_t seed, int index);
+// The seed of scene `index` of a run started with `seed` (scene 0 uses seed itself). Inline: the training
+// config's reader needs it without the renderer.
+inline uint64_t scene_seed(uint64_t seed, int index) {
+  return index == 0 ? seed : derive_seed(seed, 1000 + uint64_t(index));
+}
 
 }  // namespace uniplane::host::synth

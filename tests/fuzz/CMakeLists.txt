@@ -7,7 +7,7 @@ set(UNIPLANE_FUZZ_TARGETS ply safetensors pose intrinsics tum planes_json config
 
 add_library(uniplane_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(uniplane_fuzz_support PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(uniplane_fuzz_support PUBLIC uniplane_engine PRIVATE uniplane_warnings)
+target_link_libraries(uniplane_fuzz_support PUBLIC uniplane_engine_io PRIVATE uniplane_warnings)
 if(NOT UNIPLANE_FUZZ_ENGINE)
   add_library(uniplane_fuzz_replay STATIC replay_main.cpp)
   target_link_libraries(uniplane_fuzz_replay PRIVATE uniplane_fuzz_support uniplane_warnings)
@@ -15,7 +15,8 @@ endif()
 
 foreach(_name IN LISTS UNIPLANE_FUZZ_TARGETS)
   add_executable(fuzz_${_name} fuzz_${_name}.cpp)
-  target_link_libraries(fuzz_${_name} PRIVATE uniplane_fuzz_support uniplane_host uniplane_warnings)
+  # The readers alone (no device, no ops, no shaders): see host/CMakeLists.txt.
+  target_link_libraries(fuzz_${_name} PRIVATE uniplane_fuzz_support uniplane_host_io uniplane_warnings)
   if(UNIPLANE_FUZZ_ENGINE)
     target_link_options(fuzz_${_name} PRIVATE -fsanitize=fuzzer)
   else()
