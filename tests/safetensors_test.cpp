@@ -99,7 +99,7 @@ TEST(Safetensors, RejectsCorruptInput) {
                   "not valid JSON");
   expect_rejected(header_of("[1, 2]"), "does not start with '{'");
   std::string huge(8, '\xff');
-  expect_rejected(huge, "exceeds the 100 MiB limit");
+  expect_rejected(huge, "the header length is 18446744073709551615, over the limit of 104857600");
   expect_rejected(header_of(R"({"a": {"dtype": "F32", "shape": [2], "data_offsets": [0, 8]}})") + "abcd",
                   "outside the 4 data bytes");
   expect_rejected(header_of(R"({"a": {"dtype": "F32", "shape": [3], "data_offsets": [0, 8]}})") + "abcdefgh",

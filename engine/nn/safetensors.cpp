@@ -14,14 +14,13 @@
 
 #include "engine/util/atomic_file.h"
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::nn {
 
 static_assert(std::endian::native == std::endian::little, "safetensors data are little-endian");
 
 namespace {
-
-constexpr uint64_t kMaxHeader = 100ull << 20;  // the reference implementation's limit
 
 [[noreturn]] void fail(const std::string& source, const std::string& rule) {
   throw Error(source + ": not a valid safetensors file: " + rule);
@@ -65,12 +64,17 @@ Entry parse_entry(const std::string& source, const std::string& name, const nloh
     fail(source, where + "dtype " + v["dtype"].dump() + " is not one of " + dtype_list() +
                      " (F8 types are not supported)");
   if (!v["shape"].is_array()) fail(source, where + "\"shape\" is not an array");
+  if (v["shape"].size() > limits::kMaxTensorRank)
+    throw limits::input_limit_error(source, where + "the rank", v["shape"].size(), limits::kMaxTensorRank);
   uint64_t numel = 1;
   for (const auto& d : v["shape"]) {
     if (!d.is_number_unsigned())
       fail(source, where + "shape entry " + d.dump() + " is not a non-negative integer");
     const uint64_t n = d.get<uint64_t>();
-    if (n != 0 && numel > (uint64_t(1) << 62) / n)
+    if (n > limits::kMaxTensorDimension)
+      throw limits::input_limit_error(source, where + "a dimension", n, limits::kMaxTensorDimension);
+    // numel <= 2^60, so numel · 8 (the widest element) cannot wrap around in the size check below.
+    if (n != 0 && numel > (uint64_t(1) << 60) / n)
       fail(source, where + "shape " + v["shape"].dump() + " overflows");
     numel *= n;
     e.shape.push_back(int64_t(n));
@@ -207,7 +211,8 @@ SafeTensorsFile decode_safetensors(std::string_view bytes, const std::string& so
          "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the 8-byte header length");
   uint64_t n = 0;
   std::memcpy(&n, bytes.data(), 8);
-  if (n > kMaxHeader) fail(source, "header length " + std::to_string(n) + " exceeds the 100 MiB limit");
+  if (n > limits::kMaxSafetensorsHeaderBytes)
+    throw limits::input_limit_error(source, "the header length", n, limits::kMaxSafetensorsHeaderBytes);
   if (n > bytes.size() - 8)
     fail(source, "truncated: the header needs " + std::to_string(n) + " bytes, the file has " +
                      std::to_string(bytes.size() - 8) + " after the length");
@@ -265,6 +270,7 @@ void save_safetensors(const std::string& path, const SafeTensorsFile& file) {
 }
 
 SafeTensorsFile load_safetensors(const std::string& path) {
+  limits::check_file_size(path, limits::kMaxSafetensorsFileBytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open for reading");
   std::ostringstream s;

@@ -5,6 +5,7 @@
 
 #include "engine/ops/attention.h"
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/decoder/plane_code.h"
 #include "host/volume_net/sparse_unet_config.h"
 
@@ -163,6 +164,7 @@ void PlaneDecoderConfig::check_unet(const volume_net::SparseUNetConfig& unet,
 
 PlaneDecoderConfig load_plane_decoder_config(const std::string& name) {
   if (name == "small" || name == "paper") return PlaneDecoderConfig::preset(name);
+  limits::check_file_size(name, limits::kMaxJsonFileBytes, "the size of a JSON config");
   std::ifstream in(name);
   if (!in) throw Error("plane decoder config: cannot open '" + name + "' (or use small / paper)");
   nlohmann::json j;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {
@@ -94,6 +95,7 @@ void write_planes_json(const std::string& path, const PlaneSet& set) {
 }
 
 PlaneSet read_planes_json(const std::string& path) {
+  limits::check_file_size(path, limits::kMaxJsonFileBytes, "the size of planes.json");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the file (missing or unreadable)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -110,6 +112,8 @@ PlaneSet parse_planes_json(std::string_view text, const std::string& path) {
   }
   if (!root.is_object() || !root.contains("planes") || !root["planes"].is_array())
     throw Error(path + ": expected an object with a \"planes\" array");
+  if (root["planes"].size() > limits::kMaxPlanes)
+    throw limits::input_limit_error(path, "the number of planes", root["planes"].size(), limits::kMaxPlanes);
   PlaneSet set;
   for (size_t i = 0; i < root["planes"].size(); ++i) {
     const auto& j = root["planes"][i];
@@ -123,8 +127,13 @@ PlaneSet parse_planes_json(std::string_view text, const std::string& path) {
     p.offset = read_number(j["offset"], where + ".offset");
     if (j.contains("polygons")) {
       if (!j["polygons"].is_array()) throw Error(where + ".polygons must be an array of loops");
+      size_t vertices = 0;
       for (const auto& loop : j["polygons"]) {
         if (!loop.is_array()) throw Error(where + ".polygons must be an array of loops");
+        vertices += loop.size();
+        if (vertices > limits::kMaxPlanePolygonVertices)
+          throw limits::input_limit_error(where, "the number of polygon vertices", vertices,
+                                          limits::kMaxPlanePolygonVertices);
         std::vector<Eigen::Vector3d> poly;
         for (const auto& v : loop) poly.push_back(read_vec3(v, where + ".polygons"));
         p.polygons.push_back(std::move(poly));

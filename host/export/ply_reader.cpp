@@ -8,11 +8,13 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <vector>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::host {
 
@@ -85,6 +87,9 @@ Header parse_header(const std::string& data, const std::string& path) {
   while (true) {
     const size_t end = data.find('\n', pos);
     if (end == std::string::npos) throw Error(path + ": PLY header has no end_header line");
+    if (end >= limits::kMaxPlyHeaderBytes)
+      throw limits::input_limit_error(path, "the PLY header's size (bytes, without end_header)", end,
+                                      limits::kMaxPlyHeaderBytes);
     std::string line = data.substr(pos, end - pos);
     pos = end + 1;
     ++line_no;
@@ -200,7 +205,8 @@ class BodyReader {
     const double v = std::strtod(begin, &end);
     if (end == begin || (end && *end != '\0' && !std::isspace(static_cast<unsigned char>(*end))))
       throw Error(path_ + ": " + where + " is not a number");
-    if (!is_float(t) && std::isfinite(v) && v != std::floor(v))
+    // An integer property is a finite whole number (inf or nan would later be cast to an integer).
+    if (!is_float(t) && !(std::isfinite(v) && v == std::floor(v)))
       throw Error(path_ + ": " + where + " should be an integer");
     pos_ += size_t(end - begin);
     return v;
@@ -213,6 +219,7 @@ class BodyReader {
 };
 
 std::string slurp(const std::string& path) {
+  limits::check_file_size(path, limits::kMaxPlyFileBytes, "the size of a PLY file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the file (missing or unreadable)");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -226,6 +233,14 @@ size_t min_row_bytes(const Element& e, bool binary) {
   for (const auto& p : e.properties)
     n += binary ? (p.is_list ? type_size(p.count_type) : type_size(p.type)) : 2;
   return std::max<size_t>(n, 1);
+}
+
+// A value read as an index or id, for messages: whole numbers as integers, anything else (a float type's
+// fraction, inf, nan, beyond int64) as a double, without an undefined cast.
+std::string index_text(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 9e18)
+    return std::to_string(static_cast<long long>(v));
+  return std::to_string(v);
 }
 
 uint8_t color_byte(double v, PlyType t) {
@@ -245,10 +260,14 @@ PlyMesh parse_ply(const std::string& data, const std::string& path) {
   PlyMesh mesh;
   bool have_vertices = false;
   for (const auto& e : h.elements) {
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    if (is_vertex && e.count > limits::kMaxPlyVertices)
+      throw limits::input_limit_error(path, "the vertex count", e.count, limits::kMaxPlyVertices);
+    if (is_face && e.count > limits::kMaxPlyFaces)
+      throw limits::input_limit_error(path, "the face count", e.count, limits::kMaxPlyFaces);
     if (e.count > body.remaining() / min_row_bytes(e, h.binary) + 1)
       throw Error(path + ": element \"" + e.name + "\" claims " + std::to_string(e.count) +
                   " rows, more than the file can hold (truncated or corrupt)");
-    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, il = -1, iface = -1;
     for (size_t k = 0; k < e.properties.size(); ++k) {
       const auto& n = e.properties[k].name;
@@ -286,14 +305,16 @@ PlyMesh parse_ply(const std::string& data, const std::string& path) {
         const double count = body.read(p.count_type, where + " list length");
         if (count < 0 || count > double(body.remaining()))
           throw Error(path + ": " + where + " has an invalid list length " + std::to_string(count));
+        if (count > double(limits::kMaxPlyListLength))
+          throw limits::input_limit_error(path, where + " list length", uint64_t(count),
+                                          limits::kMaxPlyListLength);
         if (int(k) == iface) polygon.resize(size_t(count));
         for (size_t c = 0; c < size_t(count); ++c) {
           const double item = body.read(p.type, where + " list item");
           if (int(k) == iface) {
             if (!(item >= 0 && item < double(mesh.vertices.size())))
-              throw Error(path + ": " + where + " refers to vertex " +
-                          std::to_string(static_cast<long long>(item)) + " but the mesh has " +
-                          std::to_string(mesh.vertices.size()) + " vertices");
+              throw Error(path + ": " + where + " refers to vertex " + index_text(item) +
+                          " but the mesh has " + std::to_string(mesh.vertices.size()) + " vertices");
             polygon[c] = int(item);
           }
         }
@@ -307,7 +328,15 @@ PlyMesh parse_ply(const std::string& data, const std::string& path) {
           mesh.colors.push_back({color_byte(values[ir], e.properties[ir].type),
                                  color_byte(values[ig], e.properties[ig].type),
                                  color_byte(values[ib], e.properties[ib].type)});
-        if (il >= 0) mesh.labels.push_back(int(values[il]));
+        if (il >= 0) {
+          // A u32 or an ASCII label can exceed int (the cast would be undefined).
+          const double label = values[il];
+          if (!(label >= double(std::numeric_limits<int>::min()) &&
+                label <= double(std::numeric_limits<int>::max())))
+            throw Error(path + ": vertex " + std::to_string(row) + " has the plane id " + index_text(label) +
+                        ", outside the range of int");
+          mesh.labels.push_back(int(label));
+        }
       } else if (is_face) {
         if (polygon.size() < 3)
           throw Error(path + ": " + where + " has " + std::to_string(polygon.size()) +

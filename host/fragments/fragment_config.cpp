@@ -7,6 +7,7 @@
 #include <set>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {
@@ -49,11 +50,17 @@ void validate(const FragmentConfig& c) {
           "keyframe_min_angle_deg", "must be in (0, 180)");
   require(std::isfinite(c.keyframe_min_distance_m) && c.keyframe_min_distance_m > 0,
           "keyframe_min_distance_m", "must be > 0");
-  require(c.views_per_fragment >= 1, "views_per_fragment", "must be >= 1");
+  require(
+      c.views_per_fragment >= 1 && c.views_per_fragment <= limits::kMaxViewsPerFragment, "views_per_fragment",
+      "must be in [1, " + std::to_string(limits::kMaxViewsPerFragment) + "] (engine/util/input_limits.h)");
   require(c.snap_voxels >= 1, "snap_voxels", "must be >= 1");
   for (int v : c.volume_voxels)
     require(v >= 1 && v % c.snap_voxels == 0, "volume_voxels",
             "must be >= 1 and multiples of snap_voxels (" + std::to_string(c.snap_voxels) + ")");
+  for (int v : c.volume_voxels)
+    require(v <= limits::kMaxFragmentVoxelsPerAxis, "volume_voxels",
+            "must be at most " + std::to_string(limits::kMaxFragmentVoxelsPerAxis) +
+                " per axis (engine/util/input_limits.h)");
   require(std::isfinite(c.voxel_size_m) && c.voxel_size_m > 0, "voxel_size_m", "must be > 0");
   require(std::isfinite(c.frustum_depth_m) && c.frustum_depth_m > 0, "frustum_depth_m", "must be > 0");
   require(std::isfinite(c.volume_floor_z_m), "volume_floor_z_m", "must be finite");
@@ -92,6 +99,7 @@ void from_json(const nlohmann::json& j, FragmentConfig& c) {
 }
 
 FragmentConfig load_fragment_config(const std::string& path) {
+  limits::check_file_size(path, limits::kMaxJsonFileBytes, "the size of a JSON config");
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the fragment config");
   FragmentConfig c;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/io/camera_files.h"
 
 namespace uniplane::host {
@@ -25,6 +26,9 @@ std::map<long, std::string> list_numbered_files(const fs::path& dir, const std::
     if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
       continue;
     const long number = std::stol(digits);
+    if (out.size() == limits::kMaxFramesPerScene)
+      throw limits::input_limit_error(dir.string(), "the number of " + prefix + "*" + suffix + " frame files",
+                                      out.size() + 1, limits::kMaxFramesPerScene);
     const auto [it, inserted] = out.emplace(number, entry.path().string());
     if (!inserted)
       throw Error(entry.path().string() + ": frame number " + std::to_string(number) +

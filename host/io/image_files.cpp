@@ -3,10 +3,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::host {
 namespace {
@@ -23,6 +25,12 @@ cv::Mat decode(const std::string& path, int flags, const char* what) {
   }
   if (image.empty())
     throw Error(path + ": cannot decode the " + what + " image (unreadable or not an image file)");
+  if (image.cols > limits::kMaxImageSide || image.rows > limits::kMaxImageSide)
+    throw limits::input_limit_error(path, std::string("the ") + what + " image's larger side (pixels)",
+                                    uint64_t(std::max(image.cols, image.rows)), limits::kMaxImageSide);
+  if (uint64_t(image.cols) * uint64_t(image.rows) > limits::kMaxImagePixels)
+    throw limits::input_limit_error(path, std::string("the ") + what + " image's pixel count",
+                                    uint64_t(image.cols) * uint64_t(image.rows), limits::kMaxImagePixels);
   return image;
 }
 

@@ -7,10 +7,12 @@
 #include <sstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::host {
 
 std::string read_text_file(const std::string& path) {
+  limits::check_file_size(path, limits::kMaxTextFileBytes, "the size of a text input");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open (missing or unreadable)");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

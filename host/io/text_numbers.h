@@ -31,7 +31,8 @@ double parse_number(const std::string& field, const std::string& where);
 std::vector<std::string> read_lines(const std::string& path);
 // The lines of text in memory, split as read_lines splits a file.
 std::vector<std::string> split_lines(std::string_view text);
-// A whole file's bytes; throws Error "<path>: cannot open" or "<path>: reading failed".
+// A whole file's bytes; throws Error "<path>: cannot open", "<path>: reading failed", or past
+// limits::kMaxTextFileBytes (engine/util/input_limits.h) the limit error.
 std::string read_text_file(const std::string& path);
 
 }  // namespace uniplane::host

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/io/camera_files.h"
 #include "host/io/layout_readers.h"
 #include "host/io/text_numbers.h"
@@ -38,6 +39,9 @@ std::vector<Stamped> read_file_list(const fs::path& path) {
       throw Error(where + ": expected 'timestamp filename', got " + std::to_string(f.size()) + " fields");
     const double t = parse_number(f[0], where);
     if (!std::isfinite(t)) throw Error(where + ": timestamp must be finite");
+    if (out.size() == limits::kMaxFramesPerScene)
+      throw limits::input_limit_error(path.string(), "the number of entries", out.size() + 1,
+                                      limits::kMaxFramesPerScene);
     out.push_back({t, f[0], (path.parent_path() / f[1]).string(), Eigen::Matrix4d::Identity(),
                    static_cast<int>(i + 1)});
   }
@@ -64,6 +68,9 @@ std::vector<Stamped> read_groundtruth(const fs::path& path) {
     if (std::abs(q.norm() - 1) > 1e-2)
       throw Error(where + ": quaternion (qx qy qz qw) has norm " + std::to_string(q.norm()) +
                   "; it must be a unit quaternion (1 ± 0.01)");
+    if (out.size() == limits::kMaxFramesPerScene)
+      throw limits::input_limit_error(path.string(), "the number of poses", out.size() + 1,
+                                      limits::kMaxFramesPerScene);
     Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
     T.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
     T.topRightCorner<3, 1>() << v[1], v[2], v[3];

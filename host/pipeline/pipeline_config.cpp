@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/pipeline/pipeline_model.h"
 
 namespace uniplane::pipeline {
@@ -118,6 +119,7 @@ PipelineConfig PipelineConfig::preset(const std::string& name) {
 PipelineConfig PipelineConfig::load(const std::string& name_or_path) {
   if (name_or_path == "paper" || name_or_path == "small" || name_or_path == "cpu" || name_or_path == "tiny")
     return preset(name_or_path);
+  limits::check_file_size(name_or_path, limits::kMaxJsonFileBytes, "the size of a JSON config");
   std::ifstream in(name_or_path);
   if (!in)
     throw Error("pipeline config: cannot open '" + name_or_path +

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/synth/scene_writer.h"
 
 namespace uniplane::host::training {
@@ -12,6 +13,7 @@ namespace uniplane::host::training {
 namespace {
 
 nlohmann::json parse_file(const std::string& path, const std::string& what) {
+  limits::check_file_size(path, limits::kMaxJsonFileBytes, "the size of a JSON config");
   std::ifstream in(path);
   if (!in) throw Error(what + ": cannot open '" + path + "'");
   try {
@@ -289,6 +291,17 @@ void DataSpec::validate(const std::string& source) const {
   if (val_scenes < 0) bad("\"val_scenes\" must be >= 0");
   if (val_frames < 2) bad("\"val_frames\" must be >= 2");
   if (val_width < 16 || val_height < 16) bad("the validation images must be at least 16x16");
+  // The stated input limits (engine/util/input_limits.h): frames per scene, image sides and pixels, and the
+  // validation scenes' count (each is written, reconstructed and scored at every validation).
+  const auto limit = [&](const char* field, uint64_t v, uint64_t max) {
+    if (v > max) throw limits::input_limit_error(source, std::string("\"") + field + "\"", v, max);
+  };
+  limit("scene_frames", uint64_t(scene_frames), limits::kMaxFramesPerScene);
+  limit("val_frames", uint64_t(val_frames), limits::kMaxFramesPerScene);
+  limit("val_scenes", uint64_t(val_scenes), limits::kMaxValidationScenes);
+  limit("val_width", uint64_t(val_width), limits::kMaxImageSide);
+  limit("val_height", uint64_t(val_height), limits::kMaxImageSide);
+  limit("val_width x val_height", uint64_t(val_width) * uint64_t(val_height), limits::kMaxImagePixels);
   if (!(real_fraction >= 0 && real_fraction <= 1)) bad("\"real_fraction\" must be in [0, 1]");
   if (real_fraction > 0 && real.empty()) bad("\"real_fraction\" > 0 needs \"real\" scenes");
   for (uint64_t s : val_scene_seeds())

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::host {
 
@@ -19,6 +20,7 @@ std::string ManifestFile::at(const ManifestLine& line) const {
 }
 
 ManifestFile read_manifest_lines(const std::string& path, const std::string& what) {
+  limits::check_file_size(path, limits::kMaxTextFileBytes, "the size of " + what);
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open " + what + " (missing or unreadable)");
   ManifestFile f;
@@ -30,7 +32,11 @@ ManifestFile read_manifest_lines(const std::string& path, const std::string& wha
     ManifestLine l;
     l.number = number;
     for (std::string s; words >> s;) l.words.push_back(s);
-    if (!l.words.empty()) f.lines.push_back(std::move(l));
+    if (l.words.empty()) continue;
+    if (f.lines.size() == limits::kMaxManifestEntries)
+      throw limits::input_limit_error(path, "the number of entries of " + what, f.lines.size() + 1,
+                                      limits::kMaxManifestEntries);
+    f.lines.push_back(std::move(l));
   }
   if (in.bad()) throw Error(path + ": reading " + what + " failed");
   return f;

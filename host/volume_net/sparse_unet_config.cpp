@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 
 namespace uniplane::volume_net {
 
@@ -126,6 +127,7 @@ int64_t SparseUNetConfig::finest_head_hidden() const {
 
 SparseUNetConfig load_sparse_unet_config(const std::string& name) {
   if (name == "paper" || name == "tiny") return SparseUNetConfig::preset(name);
+  limits::check_file_size(name, limits::kMaxJsonFileBytes, "the size of a JSON config");
   std::ifstream in(name);
   if (!in) throw Error("sparse U-Net config: cannot open '" + name + "' (or use paper / tiny)");
   nlohmann::json j;
