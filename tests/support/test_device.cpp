@@ -1,5 +1,6 @@
 #include "tests/support/test_device.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -39,6 +40,16 @@ vk::ValidationFeatures test_validation_features() {
 }  // namespace
 
 TestDevice& TestDevice::get() {
+  // tools/sanitize.sh runs the host tests with LeakSanitizer and UNIPLANE_TEST_NO_DEVICE=1: a test there
+  // that reaches for the device would load lavapipe (whose leaks and JIT LeakSanitizer cannot handle), so
+  // it stops at once, naming itself, to be moved to the device set.
+  if (const char* env = std::getenv("UNIPLANE_TEST_NO_DEVICE"); env && std::strcmp(env, "1") == 0) {
+    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::fprintf(stderr,
+                 "%s.%s uses the test device, but UNIPLANE_TEST_NO_DEVICE=1 (tools/sanitize.sh's host set)\n",
+                 test ? test->test_suite_name() : "?", test ? test->name() : "?");
+    std::abort();
+  }
   static TestDevice device;
   return device;
 }
