@@ -62,5 +62,27 @@ TEST(LossCurve, RefusesInconsistentInput) {
   EXPECT_FALSE(fs::exists("/tmp/never_written.png"));
 }
 
+// A step that is not a whole int64 (nan, inf, 1e300: a cast of them is undefined) is refused, naming the
+// file and the row.
+TEST(LossCurve, RefusesAStepThatIsNotAnInteger) {
+  const fs::path dir = fs::temp_directory_path() / ("uniplane_curve_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "c.csv").string();
+  for (const char* step : {"nan", "inf", "1e300", "2.5"}) {
+    std::ofstream(path) << "step,a,lr,step_ms\n0,1,0.1,2\n" << step << ",1,0.1,2\n";
+    try {
+      host::read_loss_curve_csv(path);
+      ADD_FAILURE() << step << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": row 3 has the step '" + step + "', not an integer"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  std::ofstream(path) << "step,a,lr,step_ms\n0,1,0.1,2\n7,1,0.1,2\n";
+  EXPECT_EQ(host::read_loss_curve_csv(path).step, (std::vector<int64_t>{0, 7}));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uniplane

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "engine/util/error.h"
+#include "engine/util/input_limits.h"
 #include "host/export/planes_json.h"
 #include "host/export/ply_reader.h"
 #include "host/pipeline/pipeline.h"
@@ -122,6 +123,7 @@ PlaneMeshGT load_plane_mesh_gt(const std::string& gt_dir, const Eigen::Matrix4d&
 Eigen::Matrix4d gt_frame_to_aligned(const std::string& gt_dir, const WorldAlignment& scene_alignment) {
   const std::string run_path = (fs::path(gt_dir) / "run.json").string();
   if (!fs::exists(run_path)) return scene_alignment.world_from_input;
+  limits::check_file_size(run_path, limits::kMaxJsonFileBytes, "the size of run.json");
   std::ifstream in(run_path);
   if (!in) throw Error(run_path + ": cannot open the file");
   nlohmann::json run;

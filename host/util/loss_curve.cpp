@@ -72,6 +72,10 @@ LossCurve read_loss_curve_csv(const std::string& path) {
     if (v.size() != header.size())
       throw Error(path + ": row " + std::to_string(row) + " has " + std::to_string(v.size()) +
                   " cells, the header " + std::to_string(header.size()));
+    // The step is a whole number an int64 holds (a cast of nan, inf or 1e300 would be undefined).
+    if (!(v[0] == std::floor(v[0]) && std::abs(v[0]) < 9.2e18))
+      throw Error(path + ": row " + std::to_string(row) + " has the step '" + line.substr(0, line.find(',')) +
+                  "', not an integer");
     c.add(int64_t(v[0]), std::vector<double>(v.begin() + 1, v.end() - 2), v[v.size() - 2], v.back());
   }
   return c;
