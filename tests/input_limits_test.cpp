@@ -191,7 +191,7 @@ TEST(InputLimits, PlanesJsonPastItsLimits) {
     loop += std::string(i ? "," : "") + "[0,0,0]";
   loop += "]]}]}";
   expect_error([&] { uniplane::host::parse_planes_json(loop, "v.json"); },
-               {"v.json: planes[0]: the number of polygon vertices is 1048577", "over the limit of 1048576"});
+               {"v.json: planes[0]: the number of polygon vertices is 8193", "over the limit of 8192"});
   TempDir dir("planes");
   const std::string big = dir / "planes.json";
   sized_file(big, limits::kMaxJsonFileBytes + 1);

@@ -52,10 +52,13 @@ inline constexpr uint64_t kMaxSafetensorsFileBytes = 16ull << 30;
 inline constexpr uint64_t kMaxTensorRank = 8;
 inline constexpr uint64_t kMaxTensorDimension = 1ull << 32;
 
-// planes.json: a scene has hundreds of planes (the decoder keeps at most its query count, <= 100 here);
-// a plane's mesh and polygons have at most thousands of vertices.
+// planes.json: a scene has hundreds of planes (the decoder keeps at most its query count, <= 4096). A
+// plane's outline has at most a few thousand corners (a raster outline, collinear corners dropped); ear
+// clipping takes time quadratic in a loop's corners (cubic at worst), so the per-plane and per-file counts
+// bound the reader's and the exporters' triangulation.
 inline constexpr uint64_t kMaxPlanes = 1ull << 16;
-inline constexpr uint64_t kMaxPlanePolygonVertices = 1ull << 20;  // over all of one plane's loops
+inline constexpr uint64_t kMaxPlanePolygonVertices = 1ull << 13;    // over all of one plane's loops
+inline constexpr uint64_t kMaxPolygonVerticesPerFile = 1ull << 20;  // over all planes
 
 // Fragment volumes (the fragment config): PlanarRecon's is 96³; 512 per axis (2^27 voxels in all) bounds
 // the dense grids the coarse-to-fine network and the ground truth allocate per fragment.

@@ -6,6 +6,7 @@
 
 #include "engine/util/error.h"
 #include "engine/util/input_limits.h"
+#include "host/planes/polygon_triangulation.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {
@@ -150,6 +151,27 @@ PlaneSet parse_planes_json(std::string_view text, const std::string& path) {
     set.planes.push_back(std::move(p));
   }
   validate_plane_set(set, path);
+  // Every loop must triangulate, as the exporters, eval and refinement mesh it next: a loop that cannot
+  // (too few corners, no area, self-intersecting) is refused here, naming the file, not later without it.
+  size_t total = 0;
+  for (size_t i = 0; i < set.planes.size(); ++i) {
+    const Plane& p = set.planes[i];
+    const auto [u, v] = plane_basis(p.normal);
+    for (size_t k = 0; k < p.polygons.size(); ++k) {
+      total += p.polygons[k].size();
+      if (total > limits::kMaxPolygonVerticesPerFile)
+        throw limits::input_limit_error(path, "the number of polygon vertices of all planes", total,
+                                        limits::kMaxPolygonVerticesPerFile);
+      std::vector<Eigen::Vector2d> loop;
+      for (const auto& q : p.polygons[k]) loop.emplace_back(u.dot(q), v.dot(q));
+      try {
+        triangulate_polygon(loop);
+      } catch (const Error& e) {
+        throw Error(path + ": planes[" + std::to_string(i) + "].polygons[" + std::to_string(k) + "] (plane " +
+                    std::to_string(p.id) + "): " + e.what());
+      }
+    }
+  }
   return set;
 }
 
