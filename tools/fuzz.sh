@@ -39,6 +39,7 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 nice -n "$nice_n" cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
   -DUNIPLANE_SANITIZE=ON -DUNIPLANE_FUZZ_ENGINE=ON "${launcher[@]}" >/dev/null
+# The targets link only the readers (uniplane_host_io, uniplane_engine_io): no engine, no shaders.
 nice -n "$nice_n" cmake --build "$build" -j"$jobs" --target $(printf 'fuzz_%s ' "${targets[@]}")
 
 # Leaks are reported (LeakSanitizer on); the OpenCV decoders the image target drives are system code.
@@ -53,13 +54,16 @@ for t in "${targets[@]}"; do
   log="$build/fuzz-findings/$t.log"
   echo "== fuzz_$t for $seconds s (log: $log)"
   rc=0
+  t0=$(date +%s)
   nice -n "$nice_n" "$build/tests/fuzz/fuzz_$t" "$work" "tests/fuzz/corpus/$t" -max_total_time="$seconds" \
     -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 \
     >"$log" 2>&1 || rc=$?
+  ran=$(( $(date +%s) - t0 ))
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   found=$(find "$findings" -type f | wc -l)
-  summary+=("$(printf '%-12s %6s s %10s inputs  %4s corpus files  %3s findings' "$t" "$seconds" "${runs:-?}" \
-    "$(find "$work" -type f | wc -l)" "$found")")
+  summary+=("$(printf '%-12s %6s s %10s inputs %7s/s  %4s corpus files  %3s findings' "$t" "$ran" \
+    "${runs:-?}" "${rate:-?}" "$(find "$work" -type f | wc -l)" "$found")")
   if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
     status=1
     echo "fuzz_$t: FINDING (exit $rc), see $log and $findings/" >&2
