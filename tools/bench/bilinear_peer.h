@@ -1,7 +1,8 @@
-// The CPU peer of bilinear sampling's bench row (tests/ops/bilinear_sample.cpp, run by tests/op_bench): bilinear sampling (engine/ops/bilinear_sample.h, zeros
-// padding) and its backward as plain float loops built for this CPU (bilinear_peer.cpp gets -O3
-// -march=native), parallelised with OpenMP. The image gradient scatters into one private image per thread,
-// then sums those in thread order, so it is deterministic for a fixed thread count.
+// The CPU peer of bilinear sampling's bench row (tests/ops/bilinear_sample.cpp, run by tests/op_bench):
+// bilinear sampling (engine/ops/bilinear_sample.h, zeros padding) and its backward as plain float loops built
+// for this CPU (bilinear_peer.cpp gets -O3 -march=native), parallelised with OpenMP. The image gradient
+// scatters into one private image per thread, then sums those in thread order, so it is deterministic for a
+// fixed thread count.
 #pragma once
 
 #include <cstdint>
