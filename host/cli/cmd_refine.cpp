@@ -22,6 +22,7 @@
 #include "host/refine/plane_errors.h"
 #include "host/refine/plane_input.h"
 #include "host/refine/refine_planes.h"
+#include "host/refine/refine_stage.h"
 #include "host/refine/textured_export.h"
 #include "host/util/atomic_file.h"
 
@@ -207,31 +208,11 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
     host::write_glb(a->out + "/planes.glb", out);
     write_comparison(ctx, a->out + "/compare.png", r, a->refine.tau);
     write_novel_view(ctx, a->out + "/novel_view.png", r, a->novel_width, a->refine.tau);
-    nlohmann::json report = {{"command", "refine"},
-                             {"scene", a->scene},
-                             {"planes_in", a->planes},
-                             {"planes_refined", r.refined.planes()},
-                             {"frames", r.views.frames},
-                             {"train_views", r.train_views.size()},
-                             {"heldout_views", r.val_views.size()},
-                             {"width", r.views.width},
-                             {"height", r.views.height},
-                             {"steps", r.steps},
-                             {"best_step", r.best_step},
-                             {"psnr_heldout_before", r.psnr_before},
-                             {"psnr_heldout_after", r.psnr_after},
-                             {"train_mse_before", r.train_loss_before},
-                             {"train_mse_after", r.train_loss_after},
-                             {"model", a->refine.mlp ? "mlp" : "samples"},
-                             {"depth_softness", a->refine.depth_softness},
-                             {"multiview", a->refine.multiview},
-                             {"frame", "input world (the pose files' frame)"}};
-    if (a->refine.mlp)
-      report["mlp_fit"] = {{"radius_rms_m", r.mlp_fit.radius_rms},
-                           {"radius_rms_least_squares_m", r.mlp_fit.radius_rms_lsq},
-                           {"colour_rms", r.mlp_fit.colour_rms},
-                           {"colour_rms_least_squares", r.mlp_fit.colour_rms_lsq},
-                           {"psnr_heldout_fitted", r.psnr_mlp_init}};
+    nlohmann::json report = host::refine_report(r, a->refine);
+    report["command"] = "refine";
+    report["scene"] = a->scene;
+    report["planes_in"] = a->planes;
+    report["frame"] = "input world (the pose files' frame)";
     std::cout << "held-out PSNR " << r.psnr_before << " -> " << r.psnr_after << " dB (" << r.steps
               << " steps, best " << r.best_step << ")\n";
     if (truth) {

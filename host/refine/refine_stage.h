@@ -28,4 +28,8 @@ RefinedPlanes refine_in_input_world(vk::Context& ctx, const Scene& scene, const 
                                     const Eigen::Matrix4d& world_from_input, const RefineOptions& options,
                                     std::ostream& progress);
 
+// The refinement's summary (run.json's "refine", refine.json): planes, frames, PSNR and MSE before / after,
+// steps, the model and, for the MLPs, their initial fit.
+nlohmann::json refine_report(const RefineResult& r, const RefineOptions& options);
+
 }  // namespace uniplane::host
