@@ -1,4 +1,4 @@
-// op_bench: the bench rows of the op harness's families (tests/ops/families.cpp), from the same
+// op_bench: the bench rows of the op harness's families (tests/ops/<family>.cpp), from the same
 // declarations as their tests: per bench case the median device time of the forward (and of an explicit
 // backward) over --repeats runs, with GFLOP/s and GB/s from the FLOPs and bytes the case declares (where it
 // declares none: those its dispatches declare to the profiler), the device memory of the op's temporaries,

@@ -1,4 +1,4 @@
-// The tests the op harness generates from the families' declarations (tests/ops/families.cpp), one test
+// The tests the op harness generates from the families' declarations (tests/ops/<family>.cpp), one test
 // per family (each ctest entry is a process with its own device and its own shader compiles, so neither
 // cases nor checks are entries of their own): every case's forward against the double reference, every
 // case with a backward the gradients of each differentiated input against central differences of the

@@ -9,7 +9,7 @@
 //    profiler against the declared ones,
 //  - the bench row (tests/op_bench.cpp): device ms, GFLOP/s, GB/s and temporaries of the forward and the
 //    explicit backward, beside the case's CPU peer when it has one.
-// The families' declarations live in tests/ops/ and are listed once in tests/ops/families.cpp; the
+// The families' declarations live in tests/ops/ and are listed by the build (tests/ops/families.h); the
 // generated tests are tests/op_harness_test.cpp.
 #pragma once
 
