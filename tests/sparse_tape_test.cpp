@@ -1,8 +1,8 @@
 // The tape wrappers of engine/nn/functional_sparse: a small chain of the sparse network's per-voxel ops,
 //   x -> sparse_conv 3x3x3 (bias, tanh) -> group_norm -> concat with x2 -> MSE against a target,
 // with every input and parameter tracked, against central finite differences (h = 1e-6) of the same chain
-// built from the double references; and the fused group_norm_act (norm + residual + ReLU). Tolerance
-// 1e-5 * max|g| + 1e-4 |g|.
+// built from the double references. Tolerance 1e-5 * max|g| + 1e-4 |g|. The fused group_norm_act (norm +
+// residual + ReLU) is an op-harness case (tests/ops/group_norm.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -77,16 +77,12 @@ TEST_F(SparseTape, ChainGradientsMatchFiniteDifferences) {
   };
   EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-5 * std::max(1.0, ref_loss()));
   const auto fd = [&](std::vector<double>& p) {
-    std::vector<double> out(p.size());
-    for (size_t i = 0; i < p.size(); ++i) {
-      const double keep = p[i], step = 1e-6;
-      p[i] = keep + step;
-      const double lp = ref_loss();
-      p[i] = keep - step;
-      const double lm = ref_loss();
-      p[i] = keep;
-      out[i] = (lp - lm) / (2 * step);
-    }
+    const std::vector<double> keep = p;
+    const auto out = ref::central_difference(keep, 1e-6, [&](const std::vector<double>& v) {
+      p = v;
+      return ref_loss();
+    });
+    p = keep;
     return out;
   };
   const std::vector<std::pair<const Tensor*, std::vector<double>*>> checks = {
@@ -97,59 +93,6 @@ TEST_F(SparseTape, ChainGradientsMatchFiniteDifferences) {
     ASSERT_NE(grad, nullptr);
     const auto want = fd(*p);
     EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-5 * max_abs(want), 1e-4));
-  }
-}
-
-// nn::group_norm_act: relu(norm(x) + residual) -> MSE, gradients of x, gamma, beta and the residual
-// against central differences of the double reference; r32f (C = 6) and rgba32f (C = 8) texel paths.
-TEST_F(SparseTape, GroupNormActGradientsMatchFiniteDifferences) {
-  nn::Rng rng(10);
-  for (auto [n, c, groups] : {std::tuple<int64_t, int64_t, int>{29, 6, 2}, {13, 8, 4}}) {
-    SCOPED_TRACE(std::to_string(n) + "x" + std::to_string(c));
-    const float eps = 1e-3f;
-    const auto xv = random_floats(rng, size_t(n * c)), rv = random_floats(rng, size_t(n * c)),
-               gv = random_floats(rng, size_t(c), 0.5, 1.5), betav = random_floats(rng, size_t(c)),
-               tv = random_floats(rng, size_t(n * c));
-    const Tensor x = Tensor::from(ctx(), {n, c}, xv, "x"), r = Tensor::from(ctx(), {n, c}, rv, "residual"),
-                 gamma = Tensor::from(ctx(), {c}, gv, "gamma"),
-                 beta = Tensor::from(ctx(), {c}, betav, "beta"),
-                 target = Tensor::from(ctx(), {n, c}, tv, "target");
-    nn::Tape tape(ctx());
-    for (const Tensor* t : {&x, &r, &gamma, &beta}) tape.track(*t);
-    vk::Recorder rec(ctx());
-    const Tensor y = nn::group_norm_act(rec, &tape, x, gamma, beta, groups, eps, r, true);
-    const Tensor loss = nn::mse_loss(rec, &tape, y, target);
-    tape.backward(rec, loss);
-    rec.submit_and_wait();
-    auto xd = widen(xv), rd = widen(rv), gd = widen(gv), betad = widen(betav);
-    const auto ref_loss = [&] {
-      auto yy = ref::group_norm(xd, n, c, groups, gd, betad, double(eps));
-      for (size_t i = 0; i < yy.size(); ++i) yy[i] = std::max(yy[i] + rd[i], 0.0);
-      return ref::mse(yy, widen(tv));
-    };
-    EXPECT_NEAR(loss.download<float>()[0], ref_loss(), 1e-5 * std::max(1.0, ref_loss()));
-    const auto fd = [&](std::vector<double>& p) {
-      std::vector<double> out(p.size());
-      for (size_t i = 0; i < p.size(); ++i) {
-        const double keep = p[i], step = 1e-6;
-        p[i] = keep + step;
-        const double lp = ref_loss();
-        p[i] = keep - step;
-        const double lm = ref_loss();
-        p[i] = keep;
-        out[i] = (lp - lm) / (2 * step);
-      }
-      return out;
-    };
-    const std::vector<std::pair<const Tensor*, std::vector<double>*>> checks = {
-        {&x, &xd}, {&r, &rd}, {&gamma, &gd}, {&beta, &betad}};
-    for (const auto& [t, p] : checks) {
-      SCOPED_TRACE(t->name());
-      const Tensor* grad = tape.find_grad(*t);
-      ASSERT_NE(grad, nullptr);
-      const auto want = fd(*p);
-      EXPECT_TRUE(ref::all_close(grad->download<float>(), want, 1e-5 * max_abs(want), 1e-4));
-    }
   }
 }
 

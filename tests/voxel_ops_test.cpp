@@ -1,10 +1,7 @@
-// Per-voxel ops of the sparse 3D U-Net besides the convolution: channel concat (engine/ops/concat) and
-// group norm (engine/ops/group_norm, with its fused residual + ReLU epilogue), against double references,
-// with central finite differences for the group norm gradients (x, gamma, beta), odd shapes, several
-// 256-row chunks and empty inputs.
-//
-// Tolerances: concat is a copy, compared exactly. Group norm forward 1e-5 + 1e-5 |y| (xhat is O(1));
-// gradients 1e-5 * max|g| + 1e-4 |g| against central differences with h = 1e-6 on the double reference.
+// Per-voxel ops of the sparse 3D U-Net besides the convolution: channel concat (engine/ops/concat), compared
+// exactly (it is a copy), and what the op harness's group norm cases (tests/ops/group_norm.cpp: forward,
+// epilogue, gradients against central differences) cannot say: gradients accumulated onto a base (to
+// 1e-6: one float addition), empty inputs and bad arguments.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,16 +11,13 @@
 #include "engine/ops/concat.h"
 #include "engine/ops/group_norm.h"
 #include "tests/reference/compare.h"
-#include "tests/reference/group_norm.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
 namespace {
 
-using test::max_abs;
 using test::random_floats;
-using test::widen;
 
 class VoxelOps : public test::VkTest {};
 
@@ -65,112 +59,34 @@ TEST_F(VoxelOps, ConcatForwardAndBackward) {
                Error);
 }
 
-TEST_F(VoxelOps, GroupNormForwardMatchesReference) {
-  nn::Rng rng(2);
-  for (auto [rows, c, g] :
-       {std::tuple<int64_t, int64_t, int>{37, 12, 3}, {700, 32, 8}, {1, 5, 5}, {600, 17, 1}}) {
-    SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(c) + " groups " + std::to_string(g));
-    // An offset mean (3) and spread per channel, so centring and the Chan merge matter.
-    auto xv = random_floats(rng, size_t(rows * c), 2, 4);
-    const auto gv = random_floats(rng, size_t(c), 0.5, 1.5), bv = random_floats(rng, size_t(c));
-    const Tensor x = Tensor::from(ctx(), {rows, c}, xv), gamma = Tensor::from(ctx(), {c}, gv),
-                 beta = Tensor::from(ctx(), {c}, bv);
-    const Tensor y = Tensor::empty(ctx(), {rows, c}), stats = Tensor::empty(ctx(), {int64_t(g), 2});
-    vk::Recorder rec(ctx());
-    ops::group_norm_forward(rec, x, gamma, beta, g, 1e-5f, y, stats);
-    rec.submit_and_wait();
-    EXPECT_TRUE(ref::all_close(
-        y.download<float>(), ref::group_norm(widen(xv), rows, c, g, widen(gv), widen(bv), 1e-5), 1e-5, 1e-5));
-  }
-}
-
-// The fused apply pass: relu?(norm(x) + residual), on rgba32f texels (C % 4 == 0, including a row view
-// at a non-zero offset) and r32f texels (odd C), several apply row blocks and a partial last one.
-TEST_F(VoxelOps, GroupNormEpilogueMatchesReference) {
-  nn::Rng rng(12);
-  for (auto [rows, c, g, first] : {std::tuple<int64_t, int64_t, int, int64_t>{37, 12, 3, 0},
-                                   {301, 20, 4, 4},
-                                   {13, 5, 5, 0},
-                                   {600, 17, 1, 16}}) {
-    for (bool with_residual : {false, true})
-      for (bool relu : {false, true}) {
-        SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(c) + " groups " + std::to_string(g) +
-                     " from row " + std::to_string(first) + (with_residual ? " +residual" : "") +
-                     (relu ? " relu" : ""));
-        const auto xv = random_floats(rng, size_t((rows + first) * c), 2, 4),
-                   rv = random_floats(rng, size_t(rows * c), -2, 2);
-        const auto gv = random_floats(rng, size_t(c), 0.5, 1.5), bv = random_floats(rng, size_t(c));
-        const Tensor x_all = Tensor::from(ctx(), {rows + first, c}, xv);
-        const Tensor x = x_all.slice(first, first + rows), gamma = Tensor::from(ctx(), {c}, gv),
-                     beta = Tensor::from(ctx(), {c}, bv);
-        const Tensor res = with_residual ? Tensor::from(ctx(), {rows, c}, rv) : Tensor();
-        const Tensor y = Tensor::empty(ctx(), {rows, c}), stats = Tensor::empty(ctx(), {int64_t(g), 2});
-        vk::Recorder rec(ctx());
-        ops::group_norm_forward(rec, x, gamma, beta, g, 1e-5f, y, stats, {res, relu});
-        rec.submit_and_wait();
-        const auto xw = widen(xv);
-        const std::vector<double> xd(xw.begin() + first * c, xw.end());
-        auto want = ref::group_norm(xd, rows, c, g, widen(gv), widen(bv), 1e-5);
-        for (size_t i = 0; i < want.size(); ++i) {
-          if (with_residual) want[i] += rv[i];
-          if (relu) want[i] = std::max(want[i], 0.0);
-        }
-        EXPECT_TRUE(ref::all_close(y.download<float>(), want, 1e-5, 1e-5));
-      }
-  }
-  vk::Recorder rec(ctx());
-  const Tensor x = Tensor::empty(ctx(), {5, 8}), p = Tensor::from(ctx(), {8}, std::vector<float>(8, 1.0f));
-  EXPECT_THROW(ops::group_norm_forward(rec, x, p, p, 2, 1e-5f, Tensor::empty(ctx(), {5, 8}),
-                                       Tensor::empty(ctx(), {2, 2}), {Tensor::empty(ctx(), {4, 8}), true}),
-               Error);
-}
-
-TEST_F(VoxelOps, GroupNormGradientsMatchFiniteDifferences) {
+// Gradients accumulated onto given values: the overwritten gradients (checked against central differences
+// in the op harness) plus the base.
+TEST_F(VoxelOps, GroupNormBackwardAccumulates) {
   nn::Rng rng(3);
-  for (auto [rows, c, g] : {std::tuple<int64_t, int64_t, int>{29, 6, 2}, {300, 4, 2}, {3, 3, 1}}) {
-    for (bool accumulate : {false, true}) {
-      SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(c) + " groups " + std::to_string(g) +
-                   (accumulate ? " accumulate" : ""));
-      const auto xv = random_floats(rng, size_t(rows * c)), gv = random_floats(rng, size_t(c), 0.5, 1.5),
-                 bv = random_floats(rng, size_t(c)), rv = random_floats(rng, size_t(rows * c));
-      const float eps = 1e-3f;
-      const Tensor x = Tensor::from(ctx(), {rows, c}, xv), gamma = Tensor::from(ctx(), {c}, gv),
-                   beta = Tensor::from(ctx(), {c}, bv), dy = Tensor::from(ctx(), {rows, c}, rv);
-      const Tensor y = Tensor::empty(ctx(), {rows, c}), stats = Tensor::empty(ctx(), {int64_t(g), 2});
-      const auto dx0 = random_floats(rng, xv.size()), dg0 = random_floats(rng, size_t(c)),
-                 db0 = random_floats(rng, size_t(c));
-      const Tensor dx = Tensor::from(ctx(), {rows, c}, dx0), dgamma = Tensor::from(ctx(), {c}, dg0),
-                   dbeta = Tensor::from(ctx(), {c}, db0);
-      vk::Recorder rec(ctx());
-      ops::group_norm_forward(rec, x, gamma, beta, g, eps, y, stats);
-      ops::group_norm_backward(rec, x, gamma, stats, g, dy,
-                               {{dx, accumulate}, {dgamma, accumulate}, {dbeta, accumulate}});
-      rec.submit_and_wait();
-      auto xd = widen(xv), gd = widen(gv), bd = widen(bv);
-      const auto loss = [&] {
-        const auto yy = ref::group_norm(xd, rows, c, g, gd, bd, double(eps));
-        double l = 0;
-        for (size_t i = 0; i < yy.size(); ++i) l += rv[i] * yy[i];
-        return l;
-      };
-      const auto fd = [&](std::vector<double>& p, const std::vector<float>& base) {
-        std::vector<double> out(p.size());
-        for (size_t i = 0; i < p.size(); ++i) {
-          const double keep = p[i], h = 1e-6;
-          p[i] = keep + h;
-          const double lp = loss();
-          p[i] = keep - h;
-          const double lm = loss();
-          p[i] = keep;
-          out[i] = (lp - lm) / (2 * h) + (accumulate ? base[i] : 0.0f);
-        }
-        return out;
-      };
-      const auto gx = fd(xd, dx0), gg = fd(gd, dg0), gb = fd(bd, db0);
-      EXPECT_TRUE(ref::all_close(dx.download<float>(), gx, 1e-5 * max_abs(gx), 1e-4)) << "dx";
-      EXPECT_TRUE(ref::all_close(dgamma.download<float>(), gg, 1e-5 * max_abs(gg), 1e-4)) << "dgamma";
-      EXPECT_TRUE(ref::all_close(dbeta.download<float>(), gb, 1e-5 * max_abs(gb), 1e-4)) << "dbeta";
-    }
+  const int64_t rows = 300, c = 4;
+  const int g = 2;
+  const auto xv = random_floats(rng, size_t(rows * c)), gv = random_floats(rng, size_t(c), 0.5, 1.5),
+             bv = random_floats(rng, size_t(c)), rv = random_floats(rng, size_t(rows * c));
+  const Tensor x = Tensor::from(ctx(), {rows, c}, xv), gamma = Tensor::from(ctx(), {c}, gv),
+               beta = Tensor::from(ctx(), {c}, bv), dy = Tensor::from(ctx(), {rows, c}, rv);
+  const Tensor y = Tensor::empty(ctx(), {rows, c}), stats = Tensor::empty(ctx(), {int64_t(g), 2});
+  const std::vector<std::vector<float>> base{random_floats(rng, xv.size()), random_floats(rng, size_t(c)),
+                                             random_floats(rng, size_t(c))};
+  std::vector<std::vector<float>> got[2];
+  for (const bool accumulate : {false, true}) {
+    const std::vector<Tensor> d{Tensor::from(ctx(), {rows, c}, base[0]), Tensor::from(ctx(), {c}, base[1]),
+                                Tensor::from(ctx(), {c}, base[2])};
+    vk::Recorder rec(ctx());
+    ops::group_norm_forward(rec, x, gamma, beta, g, 1e-3f, y, stats);
+    ops::group_norm_backward(rec, x, gamma, stats, g, dy,
+                             {{d[0], accumulate}, {d[1], accumulate}, {d[2], accumulate}});
+    rec.submit_and_wait();
+    for (const Tensor& t : d) got[accumulate].push_back(t.download<float>());
+  }
+  for (size_t k = 0; k < 3; ++k) {
+    std::vector<double> want(base[k].size());
+    for (size_t i = 0; i < want.size(); ++i) want[i] = double(got[0][k][i]) + double(base[k][i]);
+    EXPECT_TRUE(ref::all_close(got[1][k], want, 1e-6, 1e-6)) << "gradient " << k;
   }
 }
 
@@ -191,6 +107,11 @@ TEST_F(VoxelOps, GroupNormEmptyAndBadInput) {
   vk::Recorder rec2(ctx());
   EXPECT_THROW(ops::group_norm_forward(rec2, Tensor::empty(ctx(), {5, 8}), gamma, beta, 3, 1e-5f,
                                        Tensor::empty(ctx(), {5, 8}), Tensor::empty(ctx(), {3, 2})),
+               Error);
+  // A residual of another shape than x.
+  EXPECT_THROW(ops::group_norm_forward(rec2, Tensor::empty(ctx(), {5, 8}), gamma, beta, 2, 1e-5f,
+                                       Tensor::empty(ctx(), {5, 8}), Tensor::empty(ctx(), {2, 2}),
+                                       {Tensor::empty(ctx(), {4, 8}), true}),
                Error);
 }
 

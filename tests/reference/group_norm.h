@@ -7,6 +7,9 @@
 
 namespace uniplane::ref {
 
+// (groups, 2): each group's mean and 1 / sqrt(var + eps), as ops::group_norm_forward's stats.
+std::vector<double> group_norm_stats(const std::vector<double>& x, int64_t rows, int64_t channels, int groups,
+                                     double eps);
 std::vector<double> group_norm(const std::vector<double>& x, int64_t rows, int64_t channels, int groups,
                                const std::vector<double>& gamma, const std::vector<double>& beta, double eps);
 
