@@ -1,15 +1,13 @@
-// ops::batch_norm_* against the double references (tests/reference/batch_norm.h) on fixed seeds and odd
-// sizes (row counts below, at and across the 64-row chunks; inputs offset by 3 and scaled by 2 so a
-// one-pass E[x^2] - E[x]^2 variance would lose digits), the running-statistics update, inference, the
-// backward (overwrite and accumulate) and central finite differences of the double forward, the fold
-// into a convolution (host and GPU), nn::batch_norm's tape gradients, and the nn::BatchNorm module (names,
-// buffers, torch's running-statistics rule over two steps, eval, optimizers leaving the buffers alone).
+// ops::batch_norm_* where the op harness's declarations (tests/ops/batch_norm.cpp: the training and eval
+// forwards with the running statistics and the counter, plain and with the fused activation, and the
+// gradients through the op and the tape against central differences) cannot say it: the backward
+// accumulating onto a base, the fold into a convolution (host and GPU), bad arguments, and the
+// nn::BatchNorm module (names, buffers, torch's running-statistics rule over two steps, eval, optimizers
+// leaving the buffers alone).
 //
-// Tolerances: forward |y - ref| <= 2e-5 (|y| <= ~4: a few float roundings of normalised values);
-// running stats and stats rtol 1e-5; backward vs the analytic reference |g - ref| <= 1e-5 max|ref| +
-// 1e-4 |ref| (sums over up to 600 rows in float); the analytic reference vs central differences of the
-// double forward (h = 1e-5) agree to 1e-6 relative, so comparing the GPU to the differences uses the
-// backward tolerance. The GPU fold: |got - ref| <= 1e-6 + 1e-6 |ref| (three float roundings).
+// Tolerances: accumulation 1e-6 + 1e-6 |ref| (one float addition onto the overwritten gradient); module
+// forward |y - ref| <= 2e-5 (|y| <= ~4: a few float roundings of normalised values), running statistics
+// 1e-6 + 1e-5 |ref|. The GPU fold: |got - ref| <= 1e-6 + 1e-6 |ref| (three float roundings).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,7 +25,6 @@
 #include "tests/reference/batch_norm.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/conv2d.h"
-#include "tests/support/batch_norm_checks.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
 
@@ -38,117 +35,43 @@ using test::VkTest;
 
 class BatchNorm : public VkTest {};
 
-struct Case {
-  Shape shape;  // the last dimension is C
-  int64_t m() const { return shape_numel(shape) / shape.back(); }
-  int64_t c() const { return shape.back(); }
-};
-
-// C % 4 == 0 takes the vec4 shaders, other C the scalar ones; 297 and 600 rows cross several chunks.
-const Case kCases[] = {{{2, 5, 7, 3}}, {{1, 256, 5}},   {{3, 9, 11, 13}}, {{1, 1, 600, 1}},
-                       {{1, 1}},       {{3, 9, 11, 8}}, {{1, 2, 300, 4}}, {{1, 3, 12}}};
-
-TEST_F(BatchNorm, TrainForwardStatsAndRunningUpdateMatchReference) {
-  const float eps = 1e-5f, momentum = 0.3f;
-  for (const Case& k : kCases) {
-    SCOPED_TRACE(shape_string(k.shape));
-    const auto xv =
-        test::mt19937_floats(size_t(shape_numel(k.shape)), 1, 1.0f, 5.0f);  // mean 3, half-range 2
-    const auto gv = test::mt19937_floats(size_t(k.c()), 2, 0.5f, 1.5f),
-               bv = test::mt19937_floats(size_t(k.c()), 3, -1, 1);
-    const auto rmv = test::mt19937_floats(size_t(k.c()), 4, -1, 1),
-               rvv = test::mt19937_floats(size_t(k.c()), 5, 0.5f, 2);
-    const Tensor x = Tensor::from(ctx(), k.shape, xv, "x");
-    const Tensor gamma = Tensor::from(ctx(), {k.c()}, gv, "gamma"),
-                 beta = Tensor::from(ctx(), {k.c()}, bv, "beta");
-    const Tensor rm = Tensor::from(ctx(), {k.c()}, rmv, "rm"), rv = Tensor::from(ctx(), {k.c()}, rvv, "rv");
-    const Tensor y = Tensor::empty(ctx(), k.shape, DType::f32, "y");
-    const Tensor stats = Tensor::empty(ctx(), {2 * k.c()}, DType::f32, "stats");
-    vk::Recorder rec(ctx());
-    ops::batch_norm_forward_train(rec, x, gamma, beta, rm, rv, {eps, momentum}, y, stats);
-    rec.submit_and_wait();
-    const auto want =
-        ref::batch_norm_train(test::widen(xv), k.m(), k.c(), test::widen(gv), test::widen(bv), eps);
-    EXPECT_TRUE(ref::all_close(y.download<float>(), want.y, 2e-5, 0));
-    std::vector<double> want_stats = want.mean, want_rm(size_t(k.c())), want_rv(size_t(k.c()));
-    for (size_t j = 0; j < size_t(k.c()); ++j) {
-      want_stats.push_back(1.0 / std::sqrt(want.var[j] + eps));
-      const double unbiased = k.m() > 1 ? want.var[j] * double(k.m()) / double(k.m() - 1) : want.var[j];
-      want_rm[j] = (1 - momentum) * rmv[j] + momentum * want.mean[j];
-      want_rv[j] = (1 - momentum) * rvv[j] + momentum * unbiased;
-    }
-    // rstd of a 1-row batch is 1 / sqrt(eps): the same relative bound holds.
-    EXPECT_TRUE(ref::all_close(stats.download<float>(), want_stats, 1e-6, 1e-5));
-    EXPECT_TRUE(ref::all_close(rm.download<float>(), want_rm, 1e-6, 1e-5));
-    EXPECT_TRUE(ref::all_close(rv.download<float>(), want_rv, 1e-6, 1e-5));
-  }
-}
-
-TEST_F(BatchNorm, EvalUsesRunningStatistics) {
-  const Case k{{2, 3, 5, 7}};
-  const auto xv = test::mt19937_floats(size_t(shape_numel(k.shape)), 11, -3, 3);
-  const auto gv = test::mt19937_floats(7, 12, 0.5f, 1.5f), bv = test::mt19937_floats(7, 13, -1, 1);
-  const auto rmv = test::mt19937_floats(7, 14, -1, 1), rvv = test::mt19937_floats(7, 15, 0.5f, 2);
-  const Tensor x = Tensor::from(ctx(), k.shape, xv, "x");
-  const Tensor y = Tensor::empty(ctx(), k.shape, DType::f32, "y");
-  vk::Recorder rec(ctx());
-  ops::batch_norm_forward_eval(rec, x, Tensor::from(ctx(), {7}, gv, "g"), Tensor::from(ctx(), {7}, bv, "b"),
-                               Tensor::from(ctx(), {7}, rmv, "rm"), Tensor::from(ctx(), {7}, rvv, "rv"), {},
-                               y);
-  rec.submit_and_wait();
-  const auto want = ref::batch_norm_eval(test::widen(xv), k.m(), 7, test::widen(gv), test::widen(bv),
-                                         test::widen(rmv), test::widen(rvv), 1e-5);
-  EXPECT_TRUE(ref::all_close(y.download<float>(), want, 2e-5, 1e-6));
-}
-
-TEST_F(BatchNorm, BackwardMatchesReferenceAndCentralDifferences) {
-  const double eps = 1e-5;
-  for (const Case& k : {kCases[0], kCases[2], kCases[3], kCases[5], kCases[6]}) {
-    for (const bool accumulate : {false, true}) {
-      SCOPED_TRACE(::testing::Message() << shape_string(k.shape) << " accumulate " << accumulate);
-      const size_t n = size_t(shape_numel(k.shape)), c = size_t(k.c());
-      const auto xv = test::mt19937_floats(n, 21, 1.0f, 5.0f), dyv = test::mt19937_floats(n, 22, -1, 1);
-      const auto gv = test::mt19937_floats(c, 23, 0.5f, 1.5f), bv = test::mt19937_floats(c, 24, -1, 1);
-      const auto base = test::mt19937_floats(n, 25, -1, 1), base_c = test::mt19937_floats(c, 26, -1, 1);
-      const Tensor x = Tensor::from(ctx(), k.shape, xv, "x"), dy = Tensor::from(ctx(), k.shape, dyv, "dy");
-      const Tensor gamma = Tensor::from(ctx(), {k.c()}, gv, "gamma"),
-                   beta = Tensor::from(ctx(), {k.c()}, bv, "beta");
-      const Tensor y = Tensor::empty(ctx(), k.shape, DType::f32, "y");
-      const Tensor stats = Tensor::empty(ctx(), {2 * k.c()}, DType::f32, "stats");
-      const Tensor dx = Tensor::from(ctx(), k.shape, base, "dx");
-      const Tensor dg = Tensor::from(ctx(), {k.c()}, base_c, "dg"),
-                   db = Tensor::from(ctx(), {k.c()}, base_c, "db");
-      vk::Recorder rec(ctx());
-      ops::batch_norm_forward_train(rec, x, gamma, beta, Tensor(), Tensor(), {float(eps), 0.1f}, y, stats);
-      ops::batch_norm_backward(rec, x, gamma, beta, stats, dy, ops::Activation::none,
-                               {{dx, accumulate}, {dg, accumulate}, {db, accumulate}});
-      rec.submit_and_wait();
-      const auto got_dx = dx.download<float>();
-      auto want = ref::batch_norm_train_backward(test::widen(xv), k.m(), k.c(), test::widen(gv),
-                                                 test::widen(dyv), eps);
-
-      // The analytic reference against central differences of the double forward, L = sum(dy * y).
-      const auto xd = test::widen(xv), gd = test::widen(gv), bd = test::widen(bv), dyd = test::widen(dyv);
-      auto loss = [&](const std::vector<double>& xs, const std::vector<double>& g,
-                      const std::vector<double>& b) {
-        const auto f = ref::batch_norm_train(xs, k.m(), k.c(), g, b, eps);
-        double l = 0;
-        for (size_t i = 0; i < n; ++i) l += dyd[i] * f.y[i];
-        return l;
-      };
-      // The shader's dx straight against the differences where it is not accumulated onto a base.
-      test::expect_batch_norm_central_differences(loss, xd, gd, bd, want, accumulate ? nullptr : &got_dx,
-                                                  n / 9);
-
-      if (accumulate) {
-        for (size_t i = 0; i < n; ++i) want.dx[i] += base[i];
-        for (size_t j = 0; j < c; ++j) want.dgamma[j] += base_c[j], want.dbeta[j] += base_c[j];
+// x, gamma, beta drawn; the backward overwriting, then accumulating onto random bases: the accumulated
+// gradients are the overwritten ones plus the bases. Scalar (C = 3) and vec4 (C = 8) shaders, with and
+// without the fused activation.
+TEST_F(BatchNorm, BackwardAccumulatesOntoGivenValues) {
+  uint32_t seed = 21;
+  for (const Shape& shape : {Shape{2, 5, 7, 3}, Shape{3, 9, 11, 8}})
+    for (const ops::Activation act : {ops::Activation::none, ops::Activation::relu6}) {
+      SCOPED_TRACE(shape_string(shape) + " " + ops::activation_name(act));
+      const int64_t c = shape.back();
+      const size_t n = size_t(shape_numel(shape));
+      const Tensor x = Tensor::from(ctx(), shape, test::mt19937_floats(n, seed++, 1.0f, 5.0f), "x");
+      const Tensor dy = Tensor::from(ctx(), shape, test::mt19937_floats(n, seed++, -1, 1), "dy");
+      const Tensor gamma = Tensor::from(ctx(), {c}, test::mt19937_floats(size_t(c), seed++, 2.0f, 3.5f), "g");
+      const Tensor beta = Tensor::from(ctx(), {c}, test::mt19937_floats(size_t(c), seed++, 0.5f, 2.5f), "b");
+      const std::vector<std::vector<float>> base{test::mt19937_floats(n, seed++, -1, 1),
+                                                 test::mt19937_floats(size_t(c), seed++, -1, 1),
+                                                 test::mt19937_floats(size_t(c), seed++, -1, 1)};
+      std::vector<std::vector<float>> got[2];
+      for (const bool accumulate : {false, true}) {
+        const std::vector<Tensor> d{Tensor::from(ctx(), shape, base[0], "dx"),
+                                    Tensor::from(ctx(), {c}, base[1], "dg"),
+                                    Tensor::from(ctx(), {c}, base[2], "db")};
+        const Tensor y = Tensor::empty(ctx(), shape, DType::f32, "y");
+        const Tensor stats = Tensor::empty(ctx(), {2 * c}, DType::f32, "stats");
+        vk::Recorder rec(ctx());
+        ops::batch_norm_forward_train(rec, x, gamma, beta, Tensor(), Tensor(), {1e-5f, 0.1f, act}, y, stats);
+        ops::batch_norm_backward(rec, x, gamma, beta, stats, dy, act,
+                                 {{d[0], accumulate}, {d[1], accumulate}, {d[2], accumulate}});
+        rec.submit_and_wait();
+        for (const Tensor& t : d) got[accumulate].push_back(t.download<float>());
       }
-      EXPECT_TRUE(ref::all_close(dx.download<float>(), want.dx, 1e-5 * test::max_abs(want.dx), 1e-4));
-      EXPECT_TRUE(ref::all_close(dg.download<float>(), want.dgamma, 1e-5 * test::max_abs(want.dgamma), 1e-4));
-      EXPECT_TRUE(ref::all_close(db.download<float>(), want.dbeta, 1e-5 * test::max_abs(want.dbeta), 1e-4));
+      for (size_t k = 0; k < 3; ++k) {
+        std::vector<double> want(base[k].size());
+        for (size_t i = 0; i < want.size(); ++i) want[i] = double(got[0][k][i]) + double(base[k][i]);
+        EXPECT_TRUE(ref::all_close(got[1][k], want, 1e-6, 1e-6)) << "gradient " << k;
+      }
     }
-  }
 }
 
 TEST_F(BatchNorm, FoldIntoConvolutionEqualsConvThenEvalNorm) {
@@ -191,42 +114,6 @@ TEST_F(BatchNorm, RejectsBadArguments) {
                Error);  // beta size
   EXPECT_THROW(ops::batch_norm_forward_train(rec, x, c4, c4, Tensor(), Tensor(), {}, y, s8, c4),
                Error);  // num_batches_tracked is one value
-}
-
-// nn::batch_norm on the tape: y = bn(x) (training, batch statistics), loss = mse(y, t); d loss / d x,
-// gamma, beta against central differences of the double reference (h = 1e-5), backward tolerance.
-TEST_F(BatchNorm, TapeGradientsMatchCentralDifferences) {
-  const Shape shape{2, 5, 3, 6};
-  const int64_t m = 30, c = 6;
-  const size_t n = size_t(m * c);
-  const auto xv = test::mt19937_floats(n, 41, -2, 4), tv = test::mt19937_floats(n, 42, -1, 1);
-  const auto gv = test::mt19937_floats(size_t(c), 43, 0.5f, 1.5f),
-             bv = test::mt19937_floats(size_t(c), 44, -1, 1);
-  nn::Tape tape(ctx());
-  const Tensor x = Tensor::from(ctx(), shape, xv, "x");
-  nn::Parameter gamma, beta;
-  gamma.name = "bn.weight";
-  gamma.value = Tensor::from(ctx(), {c}, gv, gamma.name);
-  beta.name = "bn.bias";
-  beta.value = Tensor::from(ctx(), {c}, bv, beta.name);
-  tape.track(x);
-  tape.track(gamma.value);
-  tape.track(beta.value);
-  vk::Recorder rec(ctx());
-  const Tensor y = nn::batch_norm(rec, &tape, x, gamma, beta, Tensor(), Tensor(), {}, true);
-  const Tensor loss = nn::mse_loss(rec, &tape, y, Tensor::from(ctx(), shape, tv, "t"));
-  tape.backward(rec, loss);
-  rec.submit_and_wait();
-  auto ref_loss = [&](const std::vector<double>& xs, const std::vector<double>& g,
-                      const std::vector<double>& b) {
-    const auto f = ref::batch_norm_train(xs, m, c, g, b, 1e-5);
-    double l = 0;
-    for (size_t i = 0; i < n; ++i) l += (f.y[i] - tv[i]) * (f.y[i] - tv[i]);
-    return l / double(n);
-  };
-  const std::vector<std::vector<double>> base{test::widen(xv), test::widen(gv), test::widen(bv)};
-  const Tensor* leaves[3] = {&x, &gamma.value, &beta.value};
-  test::expect_tape_central_differences(tape, leaves, base, ref_loss);
 }
 
 // ops::batch_norm_fold against the fold in double, with and without a conv bias, dense and depthwise
