@@ -20,6 +20,7 @@
 #include "engine/tensor.h"
 #include "tests/reference/backproject.h"
 #include "tests/reference/compare.h"
+#include "tests/reference/losses.h"
 #include "tests/support/box_room.h"
 #include "tests/support/test_device.h"
 
@@ -204,18 +205,9 @@ TEST_F(Backproject, BackwardMatchesFiniteDifferences) {
   ASSERT_GT(cov.several, 0);
 
   // Central differences of the double loss, every feature-map entry.
-  std::vector<double> fd(want.size());
   ref::BackprojectInput q = p.in;
-  const double h = 1e-5;
-  for (size_t i = 0; i < fd.size(); ++i) {
-    const double x = q.features[i];
-    q.features[i] = x + h;
-    const double lp = ref::backproject_loss(q, gmd, gsd);
-    q.features[i] = x - h;
-    const double lm = ref::backproject_loss(q, gmd, gsd);
-    q.features[i] = x;
-    fd[i] = (lp - lm) / (2 * h);
-  }
+  const std::vector<double> fd =
+      ref::central_difference_in_place(q.features, 1e-5, [&] { return ref::backproject_loss(q, gmd, gsd); });
   std::vector<float> want_f(want.begin(), want.end());
   EXPECT_TRUE(ref::all_close(want_f, fd, 1e-6, 1e-5))
       << "the reference backward disagrees with finite differences";
@@ -323,18 +315,9 @@ TEST_F(Backproject, ValidBoxWidensTheViewsAndClampsToTheBorder) {
     const auto gm = random_floats(NC, c.seed + 50), gs = random_floats(NC, c.seed + 51);
     const std::vector<double> gmd(gm.begin(), gm.end()), gsd(gs.begin(), gs.end());
     const auto grad = ref::backproject_backward(p.in, gmd, gsd);
-    std::vector<double> fd(grad.size());
     ref::BackprojectInput q = p.in;
-    const double h = 1e-5;
-    for (size_t i = 0; i < fd.size(); ++i) {
-      const double x = q.features[i];
-      q.features[i] = x + h;
-      const double lp = ref::backproject_loss(q, gmd, gsd);
-      q.features[i] = x - h;
-      const double lm = ref::backproject_loss(q, gmd, gsd);
-      q.features[i] = x;
-      fd[i] = (lp - lm) / (2 * h);
-    }
+    const std::vector<double> fd = ref::central_difference_in_place(
+        q.features, 1e-5, [&] { return ref::backproject_loss(q, gmd, gsd); });
     EXPECT_TRUE(ref::all_close(std::vector<float>(grad.begin(), grad.end()), fd, 1e-6, 1e-5));
     EXPECT_TRUE(ref::all_close(run_backward(ctx(), p, g, gm, gs), grad, 2e-4, 1e-3));
   }

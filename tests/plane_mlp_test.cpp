@@ -12,6 +12,7 @@
 #include "engine/nn/rng.h"
 #include "engine/vk/recorder.h"
 #include "host/refine/plane_mlp.h"
+#include "tests/reference/losses.h"
 #include "tests/reference/plane_mlp.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
@@ -133,19 +134,8 @@ TEST_F(PlaneMlpTest, GradientOfEveryWeightMatchesCentralDifferences) {
   for (size_t p = 0; p < params.size(); ++p) {
     const auto g = params[p]->grad.download<float>();
     ASSERT_EQ(g.size(), weights[p]->size()) << params[p]->name;
-    double scale = 0;
-    std::vector<double> fd(g.size());
-    for (size_t i = 0; i < g.size(); ++i) {
-      double& w = (*weights[p])[i];
-      const double w0 = w, h = 1e-6;
-      w = w0 + h;
-      const double up = ref_loss();
-      w = w0 - h;
-      const double down = ref_loss();
-      w = w0;
-      fd[i] = (up - down) / (2 * h);
-      scale = std::max(scale, std::abs(fd[i]));
-    }
+    const std::vector<double> fd = ref::central_difference_in_place(*weights[p], 1e-6, ref_loss);
+    const double scale = test::max_abs(fd);
     for (size_t i = 0; i < g.size(); ++i, ++checked)
       EXPECT_NEAR(g[i], fd[i], 1e-4 * scale + 1e-6) << params[p]->name << "[" << i << "]";
   }
@@ -211,19 +201,8 @@ TEST_F(PlaneMlpTest, RasterGradientsChainIntoEveryWeight) {
   const auto params = every_parameter(m);
   for (size_t q = 0; q < params.size(); ++q) {
     const auto g = params[q]->grad.download<float>();
-    std::vector<double> fd(g.size());
-    double scale = 0;
-    for (size_t i = 0; i < g.size(); ++i) {
-      double& w = (*weights[q])[i];
-      const double w0 = w, h = 1e-6;
-      w = w0 + h;
-      const double up = vjp();
-      w = w0 - h;
-      const double down = vjp();
-      w = w0;
-      fd[i] = (up - down) / (2 * h);
-      scale = std::max(scale, std::abs(fd[i]));
-    }
+    const std::vector<double> fd = ref::central_difference_in_place(*weights[q], 1e-6, vjp);
+    const double scale = test::max_abs(fd);
     EXPECT_GT(scale, 0.0) << params[q]->name << " gets no gradient";
     for (size_t i = 0; i < g.size(); ++i)
       EXPECT_NEAR(g[i], fd[i], 1e-4 * scale + 1e-7) << params[q]->name << "[" << i << "]";

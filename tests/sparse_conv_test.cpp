@@ -19,6 +19,7 @@
 #include "engine/ops/sparse_conv.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/linear.h"
+#include "tests/reference/losses.h"
 #include "tests/reference/sparse_conv.h"
 #include "tests/support/random_vectors.h"
 #include "tests/support/test_device.h"
@@ -410,17 +411,7 @@ TEST_F(SparseConv, GradientsMatchFiniteDifferences) {
           return l;
         };
         const auto fd = [&](std::vector<double>& p) {
-          std::vector<double> g(p.size());
-          for (size_t i = 0; i < p.size(); ++i) {
-            const double keep = p[i], h = 1e-6;
-            p[i] = keep + h;
-            const double lp = loss();
-            p[i] = keep - h;
-            const double lm = loss();
-            p[i] = keep;
-            g[i] = (lp - lm) / (2 * h);
-          }
-          return g;
+          return ref::central_difference_in_place(p, 1e-6, loss);
         };
         const auto gx = fd(xd), gw = fd(wd), gb = fd(bd);
         EXPECT_TRUE(ref::all_close(dx.download<float>(), gx, 1e-5 * max_abs(gx), 1e-4)) << "dx";

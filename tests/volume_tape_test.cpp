@@ -149,17 +149,7 @@ TEST_F(VolumeTape, LevelChainGradientsMatchFiniteDifferences) {
     ASSERT_GT(std::count_if(counts.begin(), counts.end(), [](int32_t k) { return k > 1; }), 4)
         << "the check needs voxels seen by several views";
     const auto fd_of = [&](std::vector<double>& p) {
-      std::vector<double> g(p.size());
-      for (size_t i = 0; i < p.size(); ++i) {
-        const double keep = p[i], step = 1e-5;
-        p[i] = keep + step;
-        const double lp = ref_loss();
-        p[i] = keep - step;
-        const double lm = ref_loss();
-        p[i] = keep;
-        g[i] = (lp - lm) / (2 * step);
-      }
-      return g;
+      return ref::central_difference_in_place(p, 1e-5, ref_loss);
     };
     const Tensor* gf = tape.find_grad(features);
     ASSERT_NE(gf, nullptr);

@@ -35,4 +35,24 @@ std::vector<double> central_difference(const std::vector<double>& x, double h, F
   return g;
 }
 
+// Central differences (h) of loss(), which reads v in place (a closure over it, or a device copy it
+// uploads), at the elements `at` of v (every element when empty), in that order; v is left as it was.
+template <typename T, typename F>
+std::vector<double> central_difference_in_place(std::vector<T>& v, double h, F loss,
+                                                const std::vector<size_t>& at = {}) {
+  std::vector<double> g;
+  const size_t count = at.empty() ? v.size() : at.size();
+  for (size_t k = 0; k < count; ++k) {
+    const size_t i = at.empty() ? k : at[k];
+    const T keep = v[i];
+    v[i] = T(double(keep) + h);
+    const double fp = loss();
+    v[i] = T(double(keep) - h);
+    const double fm = loss();
+    v[i] = keep;
+    g.push_back((fp - fm) / (2 * h));
+  }
+  return g;
+}
+
 }  // namespace uniplane::ref
