@@ -37,6 +37,7 @@
 #include "tests/reference/batch_norm.h"
 #include "tests/reference/compare.h"
 #include "tests/reference/conv2d.h"
+#include "tests/reference/losses.h"
 #include "tests/reference/mnasnet_fpn.h"
 #include "tests/support/test_device.h"
 
@@ -359,17 +360,13 @@ TEST_F(MnasFpnTest, TapeGradientsMatchCentralDifferences) {
     SCOPED_TRACE(name);
     nn::Parameter& p = net.arena().at(name);
     const auto grad = p.grad.download<float>();
-    std::vector<double> got, want;
+    std::vector<size_t> at;
+    std::vector<double> got;
     for (size_t i = 0; i < grad.size(); i += std::max<size_t>(1, grad.size() / 4)) {
-      const double keep = params[name][i];
-      params[name][i] = keep + h;
-      const double lp = ref_loss();
-      params[name][i] = keep - h;
-      const double lm2 = ref_loss();
-      params[name][i] = keep;
-      want.push_back((lp - lm2) / (2 * h));
+      at.push_back(i);
       got.push_back(grad[i]);
     }
+    const std::vector<double> want = ref::central_difference_in_place(params[name], h, ref_loss, at);
     EXPECT_TRUE(ref::all_close(std::vector<float>(got.begin(), got.end()), want, 2e-3 * max_abs(want), 2e-2));
   }
 

@@ -32,6 +32,7 @@
 #include "engine/vk/recorder.h"
 #include "host/pipeline/pipeline.h"
 #include "host/pipeline/synth_fragment.h"
+#include "tests/reference/losses.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/test_device.h"
 #include "tests/support/tiny_training.h"
@@ -216,16 +217,13 @@ TEST_F(Pipeline, GradientsReachEveryModuleAndMatchFiniteDifferences) {
   for (const Sample& s : sample) {
     SCOPED_TRACE(s.p->name + "[" + std::to_string(s.index) + "]");
     std::vector<float> v = s.p->value.download<float>();
-    const float keep = v[s.index];
-    v[s.index] = keep + float(h);
+    const double fd = ref::central_difference_in_place(v, h,
+                                                       [&] {
+                                                         s.p->value.upload(v);
+                                                         return loss_without_tape();
+                                                       },
+                                                       {s.index})[0];
     s.p->value.upload(v);
-    const double lp = loss_without_tape();
-    v[s.index] = keep - float(h);
-    s.p->value.upload(v);
-    const double lm = loss_without_tape();
-    v[s.index] = keep;
-    s.p->value.upload(v);
-    const double fd = (lp - lm) / (2 * h);
     EXPECT_NEAR(s.grad, fd, 3e-2 * std::abs(s.grad) + 5e-4 * double(loss0));
   }
 }

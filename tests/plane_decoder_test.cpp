@@ -243,19 +243,13 @@ TEST_F(PlaneDecoderTest, GradientsMatchFiniteDifferences) {
   const auto check = [&](std::vector<double>& values, const std::vector<float>& got, const std::string& what,
                          int samples) {
     std::mt19937 pick(17);
-    std::vector<double> fd;
+    std::vector<size_t> at;
     std::vector<float> g;
     for (int s = 0; s < samples; ++s) {
-      const size_t i = size_t(pick() % values.size());
-      const double keep = values[i], h = 1e-5;
-      values[i] = keep + h;
-      const double lp = ref_loss();
-      values[i] = keep - h;
-      const double lm = ref_loss();
-      values[i] = keep;
-      fd.push_back((lp - lm) / (2 * h));
-      g.push_back(got[i]);
+      at.push_back(size_t(pick() % values.size()));
+      g.push_back(got[at.back()]);
     }
+    const std::vector<double> fd = ref::central_difference_in_place(values, 1e-5, ref_loss, at);
     const double scale = max_abs(fd);
     EXPECT_GT(scale, 0) << what << ": no gradient reached it";
     EXPECT_TRUE(ref::all_close(g, fd, 2e-3 * scale, 2e-2)) << what;

@@ -286,18 +286,13 @@ TEST_F(SparseUNet, GradientsMatchFiniteDifferences) {
   const auto check = [&](std::vector<double>& values, const std::vector<float>& got, const std::string& what,
                          int samples) {
     std::mt19937 pick(17);
-    std::vector<double> fd, g;
+    std::vector<size_t> at;
+    std::vector<double> g;
     for (int s = 0; s < samples; ++s) {
-      const size_t i = size_t(pick() % values.size());
-      const double keep = values[i], hstep = 1e-5;
-      values[i] = keep + hstep;
-      const double lp = ref_loss();
-      values[i] = keep - hstep;
-      const double lm = ref_loss();
-      values[i] = keep;
-      fd.push_back((lp - lm) / (2 * hstep));
-      g.push_back(got[i]);
+      at.push_back(size_t(pick() % values.size()));
+      g.push_back(got[at.back()]);
     }
+    const std::vector<double> fd = ref::central_difference_in_place(values, 1e-5, ref_loss, at);
     const double scale = max_abs(fd);
     EXPECT_GT(scale, 0) << what << ": no gradient reached it";
     std::vector<float> gf(g.begin(), g.end());
