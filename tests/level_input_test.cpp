@@ -11,6 +11,7 @@
 #include "engine/ops/level_input.h"
 #include "engine/tensor.h"
 #include "tests/reference/level_input.h"
+#include "tests/reference/losses.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -139,14 +140,10 @@ TEST_F(LevelInput, BackwardMatchesReferenceAndFiniteDifferences) {
       for (size_t i = 0; i < yv.size(); ++i) l += double(dy[i]) * yv[i];
       return l;
     };
-    const float h = 1e-2f;
     const size_t e = 5;  // row 1, channel 2 of mean and std; row 0, channel 5 of parent
     auto fd = [&](std::vector<float> p, std::vector<float> m, std::vector<float> s, int which) {
-      std::vector<float>* t = which == 0 ? &p : which == 1 ? &m : &s;
-      (*t)[e] += h;
-      const double up = loss(p, m, s);
-      (*t)[e] -= 2 * h;
-      return (up - loss(p, m, s)) / (2 * h);
+      std::vector<float>& t = which == 0 ? p : which == 1 ? m : s;
+      return ref::central_difference_in_place(t, 1e-2, [&] { return loss(p, m, s); }, {e})[0];
     };
     if (cp > 0) {
       EXPECT_NEAR(fd(parent, mean, stdev, 0), dy[e], 1e-3);

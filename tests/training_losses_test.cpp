@@ -17,6 +17,7 @@
 
 #include "engine/util/error.h"
 #include "host/training/losses.h"
+#include "tests/reference/losses.h"
 #include "tests/support/test_device.h"
 
 namespace uniplane {
@@ -250,21 +251,18 @@ TEST_F(TrainingLosses, TermsMatchTheDoubleReferenceAndFiniteDifferences) {
     const Tensor* g = tape.find_grad(d.leaves[pr.leaf]);
     ASSERT_NE(g, nullptr);
     const double analytic = g->download<float>()[pr.index];
-    const auto at = [&](double delta) {
-      Case e = c;
-      std::vector<std::vector<float>*> vals;
-      for (auto& v : e.occ) vals.push_back(&v);
-      vals.push_back(&e.normal);
-      vals.push_back(&e.offset);
-      vals.push_back(&e.center);
-      for (int p = 0; p < kPreds; ++p) {
-        vals.push_back(&e.cls[size_t(p)]);
-        vals.push_back(&e.mask[size_t(p)]);
-      }
-      (*vals[pr.leaf])[pr.index] += float(delta);
-      return total_of(ctx(), e, o, loss.matches);
-    };
-    const double fd = (at(h) - at(-h)) / (2 * h);
+    Case e = c;
+    std::vector<std::vector<float>*> vals;
+    for (auto& v : e.occ) vals.push_back(&v);
+    vals.push_back(&e.normal);
+    vals.push_back(&e.offset);
+    vals.push_back(&e.center);
+    for (int p = 0; p < kPreds; ++p) {
+      vals.push_back(&e.cls[size_t(p)]);
+      vals.push_back(&e.mask[size_t(p)]);
+    }
+    const double fd = ref::central_difference_in_place(
+        *vals[pr.leaf], h, [&] { return total_of(ctx(), e, o, loss.matches); }, {pr.index})[0];
     EXPECT_NEAR(analytic, fd, 1e-2 * std::abs(analytic) + 2e-3);
   }
 }
