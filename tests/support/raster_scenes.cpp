@@ -39,23 +39,16 @@ std::vector<double> widen(const std::vector<float>& v) {
 }  // namespace
 
 const RasterParam kRasterParams[6] = {
-    {"normals", &RasterSceneValues::normals, &ref::RasterScene::normals, &ops::RasterPlanes::normals,
-     &ops::PlaneRasterGrads::dnormals},
-    {"offsets", &RasterSceneValues::offsets, &ref::RasterScene::offsets, &ops::RasterPlanes::offsets,
-     &ops::PlaneRasterGrads::doffsets},
-    {"centres", &RasterSceneValues::centres, &ref::RasterScene::centres, &ops::RasterPlanes::centres,
-     &ops::PlaneRasterGrads::dcentres},
-    {"axes", &RasterSceneValues::axes, &ref::RasterScene::axes, &ops::RasterPlanes::axes,
-     &ops::PlaneRasterGrads::daxes},
-    {"radii", &RasterSceneValues::radii, &ref::RasterScene::radii, &ops::RasterPlanes::radii,
-     &ops::PlaneRasterGrads::dradii},
-    {"colours", &RasterSceneValues::colours, &ref::RasterScene::colours, &ops::RasterPlanes::colours,
-     &ops::PlaneRasterGrads::dcolours},
+    {"normals", &ref::RasterScene::normals, &ops::RasterPlanes::normals, &ops::PlaneRasterGrads::dnormals},
+    {"offsets", &ref::RasterScene::offsets, &ops::RasterPlanes::offsets, &ops::PlaneRasterGrads::doffsets},
+    {"centres", &ref::RasterScene::centres, &ops::RasterPlanes::centres, &ops::PlaneRasterGrads::dcentres},
+    {"axes", &ref::RasterScene::axes, &ops::RasterPlanes::axes, &ops::PlaneRasterGrads::daxes},
+    {"radii", &ref::RasterScene::radii, &ops::RasterPlanes::radii, &ops::PlaneRasterGrads::dradii},
+    {"colours", &ref::RasterScene::colours, &ops::RasterPlanes::colours, &ops::PlaneRasterGrads::dcolours},
 };
 
 std::vector<std::vector<float>> RasterSceneValues::tensors() const {
-  std::vector<std::vector<float>> t{intrinsics, poses};
-  for (const RasterParam& p : kRasterParams) t.push_back(this->*p.host);
+  std::vector<std::vector<float>> t{intrinsics, poses, normals, offsets, centres, axes, radii, colours};
   if (s.tex_r > 1) t.push_back(texture_radius);
   return t;
 }

@@ -28,7 +28,6 @@ struct RasterSceneValues {
   RasterSceneShape s;
   std::vector<float> intrinsics, poses, normals, offsets, centres, axes, radii, colours, texture_radius;
   ops::PlaneRasterOptions options;
-  bool textured() const { return s.textured(); }
   // The scene's tensors in one order: intrinsics, cam_to_world, the plane tensors of kRasterParams, and
   // texture_radius where the texture is radial (tex_r > 1).
   std::vector<std::vector<float>> tensors() const;
@@ -58,11 +57,10 @@ struct RasterDeviceScene {
 RasterDeviceScene raster_device_scene(const RasterSceneShape& s, const std::vector<Tensor>& tensors);
 RasterDeviceScene upload_raster_scene(vk::Context& ctx, const RasterSceneValues& sc);
 
-// The differentiable plane tensors, in one order: their names, host values, reference values, device
-// tensors and gradient outputs.
+// The differentiable plane tensors, in one order: their names, reference values, device tensors and
+// gradient outputs.
 struct RasterParam {
   const char* name;
-  std::vector<float> RasterSceneValues::*host;
   std::vector<double> ref::RasterScene::*ref;
   Tensor ops::RasterPlanes::*device;
   ops::GradOut ops::PlaneRasterGrads::*grad;
