@@ -18,6 +18,7 @@ const std::set<std::string>& field_names() {
                                               "keyframe_min_distance_m",
                                               "views_per_fragment",
                                               "keep_partial_tail",
+                                              "fill_partial_tail",
                                               "first_frame_after_fragment_is_keyframe",
                                               "volume_voxels",
                                               "voxel_size_m",
@@ -72,6 +73,7 @@ void to_json(nlohmann::json& j, const FragmentConfig& c) {
                      {"keyframe_min_distance_m", c.keyframe_min_distance_m},
                      {"views_per_fragment", c.views_per_fragment},
                      {"keep_partial_tail", c.keep_partial_tail},
+                     {"fill_partial_tail", c.fill_partial_tail},
                      {"first_frame_after_fragment_is_keyframe", c.first_frame_after_fragment_is_keyframe},
                      {"volume_voxels", c.volume_voxels},
                      {"voxel_size_m", c.voxel_size_m},
@@ -89,6 +91,7 @@ void from_json(const nlohmann::json& j, FragmentConfig& c) {
   get(j, "keyframe_min_distance_m", c.keyframe_min_distance_m);
   get(j, "views_per_fragment", c.views_per_fragment);
   get(j, "keep_partial_tail", c.keep_partial_tail);
+  get(j, "fill_partial_tail", c.fill_partial_tail);
   get(j, "first_frame_after_fragment_is_keyframe", c.first_frame_after_fragment_is_keyframe);
   get(j, "volume_voxels", c.volume_voxels);
   get(j, "voxel_size_m", c.voxel_size_m);
