@@ -75,9 +75,6 @@ TEST_F(SceneReconstructionTest, PlanesInTheInputFrameWithCallbacksAndFiles) {
   model.materialize(ctx(), 3);
 
   pipeline::ReconstructOptions o = options();
-  // The tail's own few views place its volume so that planes left in the aligned frame fall outside the
-  // volumes in the input frame, which the frame check below relies on; a filled tail's volume covers them.
-  o.fragments.fill_partial_tail = false;
   std::vector<pipeline::FragmentProgress> progress;
   std::vector<host::PlaneSet> online;
   o.progress = [&](const pipeline::FragmentProgress& p) { progress.push_back(p); };
