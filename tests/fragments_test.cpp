@@ -12,7 +12,6 @@
 
 #include "engine/util/error.h"
 #include "host/fragments/fragment_config.h"
-#include "host/fragments/fragment_planner.h"
 #include "host/fragments/fragments.h"
 #include "host/fragments/keyframes.h"
 #include "host/fragments/scene_summary.h"
@@ -107,43 +106,11 @@ TEST(Fragments, NineKeyframesEachAndThePartialTailDropped) {
     for (size_t k = 0; k < 9; ++k) EXPECT_EQ(plan.fragments[size_t(f)].frames[k], 4 * (9 * size_t(f) + k));
   }
   c.keep_partial_tail = true;
-  c.fill_partial_tail = false;
   const auto kept = host::plan_fragments(straight_walk(81), c);
   ASSERT_EQ(kept.fragments.size(), 3u);
   EXPECT_TRUE(kept.fragments[2].partial);
   EXPECT_EQ(kept.fragments[2].frames.size(), 3u);
-  EXPECT_EQ(kept.fragments[2].shared_keyframes, 0u);
   EXPECT_EQ(kept.dropped_keyframes, 0u);
-}
-
-TEST(Fragments, AKeptTailIsFilledWithTheKeyframesBeforeIt) {
-  FragmentConfig c;
-  c.first_frame_after_fragment_is_keyframe = false;
-  c.keep_partial_tail = true;                                    // fill_partial_tail is on by default
-  const auto plan = host::plan_fragments(straight_walk(81), c);  // 21 keyframes: 9 + 9 + a tail of 3
-  ASSERT_EQ(plan.fragments.size(), 3u);
-  const host::Fragment& tail = plan.fragments[2];
-  ASSERT_EQ(tail.frames.size(), 9u);
-  EXPECT_FALSE(tail.partial);
-  EXPECT_EQ(tail.shared_keyframes, 6u);
-  for (size_t k = 0; k < 9; ++k) EXPECT_EQ(tail.frames[k], 4 * (12 + k)) << k;  // keyframes 12 .. 20
-  EXPECT_EQ(plan.dropped_keyframes, 0u);
-  // The volume is placed over the filled views, as for any fragment of them.
-  std::vector<CameraView> views = straight_walk(81), subset;
-  for (size_t f : tail.frames) subset.push_back(views[f]);
-  const host::Fragment direct = host::make_fragment(2, tail.frames, subset, c);
-  EXPECT_EQ(tail.volume.origin_voxels, direct.volume.origin_voxels);
-
-  // Fewer keyframes than one fragment: the tail is all there is, nothing to borrow.
-  const auto short_plan = host::plan_fragments(straight_walk(4 * 4 + 1), c);
-  ASSERT_EQ(short_plan.fragments.size(), 1u);
-  EXPECT_EQ(short_plan.fragments[0].frames.size(), 5u);
-  EXPECT_EQ(short_plan.fragments[0].shared_keyframes, 0u);
-  EXPECT_TRUE(short_plan.fragments[0].partial);
-
-  // Dropped tails (training) count only their own keyframes, never the borrowed ones.
-  c.keep_partial_tail = false;
-  EXPECT_EQ(host::plan_fragments(straight_walk(81), c).dropped_keyframes, 3u);
 }
 
 TEST(Fragments, PlanarReconStartsEachFragmentWithTheNextFrame) {

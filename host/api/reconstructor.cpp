@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -145,10 +144,8 @@ struct Reconstructor::Impl {
   std::optional<pipeline::PlaneDetector> detector;
 
   size_t frames = 0, keyframes = 0, fragments_cut = 0, fragments_run = 0;
-  int width = 0, height = 0;  // the first frame's image size
-  // Keyframes of the unfinished fragment and of the last one run (a filled tail borrows from it).
-  std::map<size_t, PendingKeyframe> pending;
-  std::vector<size_t> last_run;
+  int width = 0, height = 0;                  // the first frame's image size
+  std::map<size_t, PendingKeyframe> pending;  // keyframes of the unfinished fragment
   std::vector<Eigen::Matrix4d> poses_before;  // every pose until the alignment is fixed
   std::vector<host::SurfaceSample> samples;   // keyframe depth until then (caller's frame)
   std::optional<Eigen::Matrix4d> engine_from_input;
@@ -205,18 +202,8 @@ struct Reconstructor::Impl {
   // Runs the fragment of these keyframes (at least 2; fewer are dropped as reconstruct_scene skips them).
   void run_fragment(const std::vector<size_t>& frame_numbers) {
     const int index = int(fragments_cut++);
-    // The keyframes of the fragment run before are dropped now, those of this one kept for a tail.
-    const auto release = [&] {
-      for (size_t f : last_run)
-        if (std::find(frame_numbers.begin(), frame_numbers.end(), f) == frame_numbers.end()) pending.erase(f);
-      last_run = frame_numbers;
-      if (!fragments.fill_partial_tail) {
-        for (size_t f : frame_numbers) pending.erase(f);
-        last_run.clear();
-      }
-    };
     if (frame_numbers.size() < 2) {
-      release();
+      for (size_t f : frame_numbers) pending.erase(f);
       return;
     }
     fix_alignment();
@@ -233,7 +220,7 @@ struct Reconstructor::Impl {
     const int w = int(model->config().backbone.width), h = int(model->config().backbone.height);
     const pipeline::FragmentDetection d =
         detector->add_fragment(index, pipeline::image_fragment_inputs(*ctx, fragment, images, views, w, h));
-    release();
+    for (size_t f : frame_numbers) pending.erase(f);
     ++fragments_run;
     if (options.on_fragment) {
       const std::vector<Plane> map = map_planes();
@@ -305,8 +292,8 @@ struct Reconstructor::Impl {
   void finish(const GpuSync& gs) {
     api::check_sync(*ctx, adopted, gs);
     sync->wait(gs.wait);
-    const host::FragmentPlanner::Tail tail = planner->take_tail();
-    if (tail.frames.size() > tail.borrowed) run_fragment(tail.frames);
+    const std::vector<size_t> tail = planner->take_tail();
+    if (!tail.empty()) run_fragment(tail);
     if (frames > 0) fix_alignment();
     sync->signal(gs.signal);
   }

@@ -18,7 +18,6 @@ const std::set<std::string>& field_names() {
                                               "keyframe_min_distance_m",
                                               "views_per_fragment",
                                               "keep_partial_tail",
-                                              "fill_partial_tail",
                                               "first_frame_after_fragment_is_keyframe",
                                               "volume_voxels",
                                               "voxel_size_m",
@@ -73,7 +72,6 @@ void to_json(nlohmann::json& j, const FragmentConfig& c) {
                      {"keyframe_min_distance_m", c.keyframe_min_distance_m},
                      {"views_per_fragment", c.views_per_fragment},
                      {"keep_partial_tail", c.keep_partial_tail},
-                     {"fill_partial_tail", c.fill_partial_tail},
                      {"first_frame_after_fragment_is_keyframe", c.first_frame_after_fragment_is_keyframe},
                      {"volume_voxels", c.volume_voxels},
                      {"voxel_size_m", c.voxel_size_m},
@@ -91,7 +89,6 @@ void from_json(const nlohmann::json& j, FragmentConfig& c) {
   get(j, "keyframe_min_distance_m", c.keyframe_min_distance_m);
   get(j, "views_per_fragment", c.views_per_fragment);
   get(j, "keep_partial_tail", c.keep_partial_tail);
-  get(j, "fill_partial_tail", c.fill_partial_tail);
   get(j, "first_frame_after_fragment_is_keyframe", c.first_frame_after_fragment_is_keyframe);
   get(j, "volume_voxels", c.volume_voxels);
   get(j, "voxel_size_m", c.voxel_size_m);

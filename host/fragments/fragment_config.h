@@ -21,10 +21,6 @@ struct FragmentConfig {
   // PlanarRecon drops a trailing group of fewer than views_per_fragment keyframes. true keeps it as a
   // last, partial fragment (for inference, so that the end of a video is reconstructed too).
   bool keep_partial_tail = false;
-  // A kept tail is filled up to views_per_fragment with the keyframes before it (the last ones of the
-  // fragment before), so the end of the video is seen by as many views as the network was trained on
-  // instead of by a few; the last fragment then overlaps the one before and tracking merges their planes.
-  bool fill_partial_tail = true;
   // PlanarRecon quirk: after a fragment is complete, the very next frame becomes the first keyframe of
   // the next fragment without the angle/distance test. false applies the test to it as to any frame.
   bool first_frame_after_fragment_is_keyframe = true;

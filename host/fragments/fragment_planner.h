@@ -26,21 +26,14 @@ class FragmentPlanner {
   // compares only angles and distances between poses, so it gives the same keyframes in any rigidly moved
   // world frame.
   Offer offer(size_t index, const Eigen::Matrix4d& camera_to_world);
-  struct Tail {
-    std::vector<size_t> frames;  // in video order
-    size_t borrowed = 0;         // how many of the first ones come from the last completed group
-  };
-  // The keyframes of the unfinished group (fewer than views_per_fragment), handed over and cleared. With
-  // fill_partial_tail a non-empty group is preceded by the last keyframes of the group completed before
-  // it, as many as make views_per_fragment (or as there are).
-  Tail take_tail();
+  // The keyframes of the unfinished group (fewer than views_per_fragment), handed over and cleared.
+  std::vector<size_t> take_tail();
   const std::vector<size_t>& pending() const { return group_; }
 
  private:
   FragmentConfig config_;
   KeyframeSelector selector_;
   std::vector<size_t> group_;
-  std::vector<size_t> last_completed_;
 };
 
 // A fragment of the given keyframes (`views[k]` is the view of `frames[k]`): frustum union and volume

@@ -1,8 +1,5 @@
 #include "host/fragments/fragments.h"
 
-#include <algorithm>
-#include <cstddef>
-
 #include "host/fragments/fragment_planner.h"
 
 namespace uniplane::host {
@@ -19,20 +16,13 @@ FragmentPlanner::Offer FragmentPlanner::offer(size_t index, const Eigen::Matrix4
   if (static_cast<int>(group_.size()) == config_.views_per_fragment) {
     o.completed = std::move(group_);
     group_.clear();
-    last_completed_ = o.completed;
     if (config_.first_frame_after_fragment_is_keyframe) selector_.restart();
   }
   return o;
 }
 
-FragmentPlanner::Tail FragmentPlanner::take_tail() {
-  Tail tail;
-  if (!group_.empty() && config_.fill_partial_tail) {
-    const size_t missing = size_t(config_.views_per_fragment) - group_.size();
-    tail.borrowed = std::min(missing, last_completed_.size());
-    tail.frames.assign(last_completed_.end() - std::ptrdiff_t(tail.borrowed), last_completed_.end());
-  }
-  tail.frames.insert(tail.frames.end(), group_.begin(), group_.end());
+std::vector<size_t> FragmentPlanner::take_tail() {
+  std::vector<size_t> tail = std::move(group_);
   group_.clear();
   return tail;
 }
@@ -53,24 +43,23 @@ Fragment make_fragment(int id, std::vector<size_t> frames, const std::vector<Cam
 FragmentPlan plan_fragments(const std::vector<CameraView>& views, const FragmentConfig& config) {
   FragmentPlanner planner(config);
   FragmentPlan plan;
-  auto add = [&](std::vector<size_t> frames, size_t shared) {
+  auto add = [&](std::vector<size_t> frames) {
     std::vector<CameraView> subset;
     for (size_t i : frames) subset.push_back(views[i]);
     plan.fragments.push_back(
         make_fragment(static_cast<int>(plan.fragments.size()), std::move(frames), subset, config));
-    plan.fragments.back().shared_keyframes = shared;
   };
   for (size_t i = 0; i < views.size(); ++i) {
     FragmentPlanner::Offer o = planner.offer(i, views[i].pose);
     if (o.keyframe) plan.keyframes.push_back(i);
-    if (!o.completed.empty()) add(std::move(o.completed), 0);
+    if (!o.completed.empty()) add(std::move(o.completed));
   }
-  FragmentPlanner::Tail tail = planner.take_tail();
-  if (tail.frames.size() > tail.borrowed) {
+  std::vector<size_t> tail = planner.take_tail();
+  if (!tail.empty()) {
     if (config.keep_partial_tail)
-      add(std::move(tail.frames), tail.borrowed);
+      add(std::move(tail));
     else
-      plan.dropped_keyframes = tail.frames.size() - tail.borrowed;
+      plan.dropped_keyframes = tail.size();
   }
   return plan;
 }

@@ -1,5 +1,5 @@
 // Cutting a posed video into fragments: keyframes, groups of views_per_fragment consecutive keyframes
-// (non-overlapping, but for a filled tail), and each group's voxel volume placed as PlanarRecon places it.
+// (non-overlapping), and each group's voxel volume placed as PlanarRecon places it.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,11 +15,10 @@ namespace uniplane::host {
 
 struct Fragment {
   int id = 0;
-  std::vector<size_t> frames;   // indices into the views (Scene::frames), all keyframes, in order
-  bool partial = false;         // fewer than views_per_fragment keyframes (kept tail)
-  size_t shared_keyframes = 0;  // leading keyframes that the fragment before has too (a filled tail)
-  Bounds3 frustums;             // union of the views' frustums cut at frustum_depth_m
-  VolumePlacement volume;       // voxel (0,0,0)
+  std::vector<size_t> frames;  // indices into the views (Scene::frames), all keyframes, in order
+  bool partial = false;        // fewer than views_per_fragment keyframes (kept tail)
+  Bounds3 frustums;            // union of the views' frustums cut at frustum_depth_m
+  VolumePlacement volume;      // voxel (0,0,0)
   std::array<int, 3> volume_voxels = {0, 0, 0};
   double voxel_size_m = 0;
 };

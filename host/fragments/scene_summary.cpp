@@ -85,9 +85,8 @@ std::string describe_scene(const Scene& scene, const FragmentPlan& plan, const F
     for (size_t i = 0; i < plan.fragments.size() && i < options.max_listed; ++i) {
       const Fragment& f = plan.fragments[i];
       o << "  " << f.id << ": frames " << scene.frames[f.frames.front()].id << " .. "
-        << scene.frames[f.frames.back()].id << (f.partial ? " (partial)" : "")
-        << (f.shared_keyframes ? " (tail, " + std::to_string(f.shared_keyframes) + " keyframes shared)" : "")
-        << ", volume origin " << vec3(f.volume.origin_m) << " m (voxel " << f.volume.origin_voxels.x() << ", "
+        << scene.frames[f.frames.back()].id << (f.partial ? " (partial)" : "") << ", volume origin "
+        << vec3(f.volume.origin_m) << " m (voxel " << f.volume.origin_voxels.x() << ", "
         << f.volume.origin_voxels.y() << ", " << f.volume.origin_voxels.z() << ")\n";
     }
   if (options.list_fragments && plan.fragments.size() > options.max_listed) o << "  ...\n";
