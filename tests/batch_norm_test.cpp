@@ -66,11 +66,8 @@ TEST_F(BatchNorm, BackwardAccumulatesOntoGivenValues) {
         rec.submit_and_wait();
         for (const Tensor& t : d) got[accumulate].push_back(t.download<float>());
       }
-      for (size_t k = 0; k < 3; ++k) {
-        std::vector<double> want(base[k].size());
-        for (size_t i = 0; i < want.size(); ++i) want[i] = double(got[0][k][i]) + double(base[k][i]);
-        EXPECT_TRUE(ref::all_close(got[1][k], want, 1e-6, 1e-6)) << "gradient " << k;
-      }
+      for (size_t k = 0; k < 3; ++k)
+        EXPECT_TRUE(ref::accumulated_onto(got[1][k], got[0][k], base[k])) << "gradient " << k;
     }
 }
 

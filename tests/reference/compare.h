@@ -39,4 +39,15 @@ inline ::testing::AssertionResult all_close(const std::vector<float>& got, const
          << first << "; worst error " << worst << " at " << worst_i;
 }
 
+// A gradient written with accumulate = true onto `base` against the one written without, plus the base.
+inline ::testing::AssertionResult accumulated_onto(const std::vector<float>& accumulated,
+                                                   const std::vector<float>& plain,
+                                                   const std::vector<float>& base, double tol = 1e-6) {
+  if (plain.size() != base.size())
+    return ::testing::AssertionFailure() << "size " << plain.size() << " vs base " << base.size();
+  std::vector<double> want(base.size());
+  for (size_t i = 0; i < want.size(); ++i) want[i] = double(plain[i]) + double(base[i]);
+  return all_close(accumulated, want, tol, tol);
+}
+
 }  // namespace uniplane::ref
