@@ -21,6 +21,8 @@
 //    fragment_net. and plane_decoder.) and the config's input-channel and embedding-width rules.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -334,6 +336,13 @@ TEST_F(Pipeline, CheckpointRoundTripAndConfigRules) {
   EXPECT_THROW(pipeline::PipelineModel{narrow}, Error);
   EXPECT_EQ(pipeline::PipelineConfig::from_json(config.to_json(), "round trip").to_json(), config.to_json());
   EXPECT_THROW(pipeline::PipelineConfig::preset("huge"), Error);
+  // A preset with changed fragment fields: the preset's every other value, and only the named fields.
+  pipeline::PipelineConfig wide = pipeline::PipelineConfig::preset("cpu");
+  wide.fragments.volume_voxels = {96, 96, 48};
+  const nlohmann::json wide_json = {{"preset", "cpu"}, {"fragments", {{"volume_voxels", {96, 96, 48}}}}};
+  EXPECT_EQ(pipeline::PipelineConfig::from_json(wide_json, "wide").to_json(), wide.to_json());
+  EXPECT_THROW(pipeline::PipelineConfig::from_json({{"preset", "huge"}}, "bad"), Error);
+  EXPECT_THROW(pipeline::PipelineConfig::from_json({{"preset", 3}}, "bad"), Error);
   // The paper preset: PlanarRecon's backbone and U-Net with the paper decoder, one consistent config.
   const pipeline::PipelineConfig paper = pipeline::PipelineConfig::preset("paper");
   EXPECT_EQ(paper.backbone.width, 640);

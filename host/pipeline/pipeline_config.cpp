@@ -50,9 +50,17 @@ nlohmann::json PipelineConfig::to_json() const {
 
 PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw Error(source + ": the pipeline config must be a JSON object");
+  // A preset first, whatever the key order: the other sections then replace its sections, and
+  // "fragments" changes only the fields it names.
   PipelineConfig c;
+  if (j.contains("preset")) {
+    if (!j.at("preset").is_string()) throw Error(source + ": \"preset\" must be a preset's name");
+    c = preset(j.at("preset").get<std::string>());
+  }
   for (const auto& [key, value] : j.items()) {
-    if (key == "backbone")
+    if (key == "preset")
+      continue;
+    else if (key == "backbone")
       c.backbone = backbone::MnasFpnConfig::from_json(value, source + " backbone");
     else if (key == "volume")
       c.volume = volume_net::SparseUNetConfig::from_json(value, source + " volume");
@@ -69,7 +77,7 @@ PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::str
       }
     else
       throw Error(source + ": unknown field \"" + key +
-                  "\" (backbone, volume, decoder, fragments, training)");
+                  "\" (preset, backbone, volume, decoder, fragments, training)");
   }
   c.validate(source);
   return c;

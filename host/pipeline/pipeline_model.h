@@ -35,7 +35,9 @@ struct PipelineConfig {
   // throws Error when volume.input_channels disagree, or the levels and strides do not match.
   void validate(const std::string& source) const;
   // {"backbone": {...}, "volume": {...}, "decoder": {...}, "fragments": {...}}; the coarse-to-fine options
-  // are the defaults; a missing "fragments" is FragmentConfig's defaults.
+  // are the defaults; a missing "fragments" is FragmentConfig's defaults. An optional "preset": NAME starts
+  // from that preset: backbone / volume / decoder then replace its sections whole, "fragments" changes only
+  // the fields it names.
   nlohmann::json to_json() const;
   static PipelineConfig from_json(const nlohmann::json& j, const std::string& source);
   // "paper": PlanarRecon's full MNASNet at 640x480 and U-Net with the paper decoder (hidden 256, 9 layers,
