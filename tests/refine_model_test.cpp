@@ -97,6 +97,19 @@ TEST(RefineModel, PerturbationHasTheAskedErrors) {
   EXPECT_NEAR(e.offset_m, 0.05, 0.05 * std::sin(5.0 * std::numbers::pi / 180) + 1e-9);
   // A tilt of 5° barely changes the projected area; the shrink leaves 0.8² of it.
   EXPECT_NEAR(e.boundary_iou, 0.64, 0.02);
+  // Every plane has the same errors, so the area-weighted means equal them.
+  EXPECT_NEAR(e.normal_deg_area_weighted, 5.0, 1e-6);
+  EXPECT_NEAR(e.offset_m_area_weighted, e.offset_m, 0.05 * std::sin(5.0 * std::numbers::pi / 180) + 1e-9);
+
+  // With one plane moved twice as far, the area weights decide the mean: the wall (2 m²) against the
+  // floor's octagon (0.71 m²).
+  PlaneSet far = moved;
+  far.planes[0].offset += 0.05;  // the wall: the normal points at the origin, so 5 cm more error
+  const PlaneSetErrors f = plane_set_errors(far, set);
+  const double wall = f.planes[0].offset_m, floor = f.planes[1].offset_m;
+  const double aw = f.planes[0].true_area, af = f.planes[1].true_area;
+  EXPECT_GT(std::abs(wall - floor), 0.02);
+  EXPECT_NEAR(f.offset_m_area_weighted, (wall * aw + floor * af) / (aw + af), 1e-9);
 }
 
 TEST(RefineModel, TexturedExportBakesTheColourFunction) {

@@ -116,6 +116,8 @@ nlohmann::json errors_json(const host::PlaneSetErrors& e) {
           {"offset_m", e.offset_m},
           {"boundary_iou", e.boundary_iou},
           {"boundary_iou_area_weighted", e.boundary_iou_area_weighted},
+          {"normal_deg_area_weighted", e.normal_deg_area_weighted},
+          {"offset_m_area_weighted", e.offset_m_area_weighted},
           {"planes", planes}};
 }
 
@@ -169,9 +171,21 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--multiview", o.multiview,
                   "Weight of the multi-view term on the geometry (frames warped through the planes); 0: off")
       ->capture_default_str();
-  cmd->add_option("--multiview-stride", o.multiview_stride, "Training views between the warped pairs")
+  cmd->add_flag("--photometric-geometry", o.photometric_geometry,
+                "After --align-iterations, the photometric fit also moves the planes' normals, offsets and "
+                "centres (without an alignment it always does)");
+  cmd->add_option("--multiview-partners", o.multiview_align.partners,
+                  "Partner views per training view (most overlap x baseline)")
       ->capture_default_str();
   cmd->add_option("--multiview-blur", o.multiview_options.blur_px, "Its image blur (pixels)")
+      ->capture_default_str();
+  cmd->add_option("--align-iterations", o.multiview_align.iterations,
+                  "Gauss-Newton iterations aligning the geometry by multi-view consistency before the "
+                  "photometric fit; 0: none")
+      ->capture_default_str();
+  cmd->add_option("--multiview-robust-scale", o.multiview_options.robust_scale,
+                  "σ² of the multi-view term's Cauchy loss (squared RGB distance): larger residuals "
+                  "(occlusions, recesses, clutter) weigh little")
       ->capture_default_str();
   cmd->add_flag(
       "--mlp", o.mlp,
@@ -223,7 +237,10 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
       std::cout << "plane errors (" << ea.matched << " planes): normal " << eb.normal_deg << " -> "
                 << ea.normal_deg << " deg, offset " << eb.offset_m << " -> " << ea.offset_m
                 << " m, boundary IoU " << eb.boundary_iou << " -> " << ea.boundary_iou << " (area-weighted "
-                << eb.boundary_iou_area_weighted << " -> " << ea.boundary_iou_area_weighted << ")\n";
+                << eb.boundary_iou_area_weighted << " -> " << ea.boundary_iou_area_weighted << ")\n"
+                << "  area-weighted: normal " << eb.normal_deg_area_weighted << " -> "
+                << ea.normal_deg_area_weighted << " deg, offset " << eb.offset_m_area_weighted << " -> "
+                << ea.offset_m_area_weighted << " m\n";
     }
     if (!a->eval_gt.empty()) {
       // The paper's metrics of the planes before and after, each as a PlanarRecon plane mesh.

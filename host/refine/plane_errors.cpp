@@ -85,11 +85,17 @@ PlaneSetErrors plane_set_errors(const PlaneSet& pred, const PlaneSet& gt) {
     e.offset_m += pe.offset_m;
     e.boundary_iou += pe.boundary_iou;
     e.boundary_iou_area_weighted += pe.boundary_iou * pe.true_area;
+    e.normal_deg_area_weighted += pe.normal_deg * pe.true_area;
+    e.offset_m_area_weighted += pe.offset_m * pe.true_area;
     area += pe.true_area;
     e.planes.push_back(pe);
     ++e.matched;
   }
-  if (area > 0) e.boundary_iou_area_weighted /= area;
+  if (area > 0) {
+    e.boundary_iou_area_weighted /= area;
+    e.normal_deg_area_weighted /= area;
+    e.offset_m_area_weighted /= area;
+  }
   if (e.matched) {
     e.normal_deg /= e.matched;
     e.offset_m /= e.matched;

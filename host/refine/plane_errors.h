@@ -22,7 +22,8 @@ struct PlaneError {
 struct PlaneSetErrors {
   int matched = 0;
   double normal_deg = 0, offset_m = 0, boundary_iou = 0;  // means over the matched planes
-  double boundary_iou_area_weighted = 0;                  // weighted by the true planes' areas
+  // The same means weighted by the true planes' areas (a room's walls and floor, not its box sides).
+  double boundary_iou_area_weighted = 0, normal_deg_area_weighted = 0, offset_m_area_weighted = 0;
   std::vector<PlaneError> planes;
 };
 

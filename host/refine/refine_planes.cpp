@@ -156,6 +156,13 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   for (float& b : res.background) b /= float(train_images.size() / 3);
   if (o.init_texture_from_frames) texture_from_frames(ctx, views, res.train_views, p, o.tau);
   res.initial = p;
+  std::unique_ptr<MultiViewConsistency> multiview;
+  std::vector<std::vector<int>> partners_of;
+  const bool align = o.refine_geometry && o.multiview_align.iterations > 0;
+  if ((o.multiview > 0 || align) && res.train_views.size() > 1) {
+    multiview = std::make_unique<MultiViewConsistency>(views, o.multiview_options);
+    partners_of = choose_partners(ctx, views, res.train_views, p, *multiview, o.multiview_align);
+  }
   const auto val_images = views.images_of(res.val_views);
   const auto val_psnr = [&](const PlaneParams& q) {
     return psnr(render_views(ctx, views, res.val_views, q, res.background, o.tau, o.depth_softness),
@@ -167,6 +174,15 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   progress << "refine: " << p.planes() << " planes, " << res.train_views.size() << " training + "
            << res.val_views.size() << " held-out frames at " << views.width << "x" << views.height
            << ", held-out PSNR " << res.psnr_before << " dB\n";
+  if (multiview && align) {
+    res.alignment = align_planes_multiview(ctx, views, res.train_views, partners_of, *multiview,
+                                           o.multiview_align, p, progress);
+    // The texture again, from the frames through the aligned planes.
+    if (o.init_texture_from_frames) texture_from_frames(ctx, views, res.train_views, p, o.tau);
+    res.psnr_aligned = val_psnr(p);
+    progress << "refine: held-out PSNR after the multi-view alignment " << res.psnr_aligned << " dB\n";
+  }
+  const bool fit_geometry = o.refine_geometry && (o.photometric_geometry || !(multiview && align));
   std::unique_ptr<PlaneMlp> mlp;
   std::unique_ptr<nn::AdamW> mlp_adam;
   if (o.mlp) {
@@ -181,7 +197,7 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
              << " m) and texture (RMS " << res.mlp_fit.colour_rms << "), held-out PSNR " << res.psnr_mlp_init
              << " dB\n";
   }
-  double best = o.mlp ? res.psnr_mlp_init : res.psnr_before;
+  double best = o.mlp ? res.psnr_mlp_init : multiview && align ? res.psnr_aligned : res.psnr_before;
   PlaneParams best_p = p;
   int since_best = 0;
   AdamState an, ad, ac, ar, at;
@@ -189,23 +205,21 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   const auto start = std::chrono::steady_clock::now();
   size_t cursor = 0;
   int step = 0;
-  std::unique_ptr<MultiViewConsistency> multiview;
-  if (o.multiview > 0 && o.refine_geometry && res.train_views.size() > 1)
-    multiview = std::make_unique<MultiViewConsistency>(views, o.multiview_options);
   for (step = 1; step <= o.max_steps; ++step) {
     std::vector<int> batch, partners;
     for (int b = 0; b < o.batch_views; ++b) {
       const size_t at = cursor++ % res.train_views.size();
       batch.push_back(res.train_views[at]);
-      // multiview_stride training views later, or earlier on odd steps, so each pair is seen both ways.
-      const size_t n = res.train_views.size(), s = size_t(std::max(1, o.multiview_stride)) % n;
-      partners.push_back(res.train_views[step % 2 ? (at + n - s) % n : (at + s) % n]);
+      if (multiview && o.multiview > 0) {
+        const std::vector<int>& mine = partners_of[at];
+        partners.push_back(mine[size_t(step / int(res.train_views.size())) % mine.size()]);
+      }
     }
     ops::RasterPlanes planes = upload_plane_params(ctx, p);
     const Tensor target = Tensor::from(ctx, {int64_t(batch.size()), views.height, views.width, 3},
                                        views.images_of(batch), "refine.target");
     nn::Tape tape(ctx);
-    if (o.refine_geometry) {
+    if (fit_geometry) {
       tape.track(planes.normals);
       tape.track(planes.offsets);
       tape.track(planes.centres);
@@ -234,18 +248,22 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
     if (mlp) mlp_adam->step(rec, decay * o.lr_mlp);
     rec.submit_and_wait();
     const auto grad = [&](const Tensor& t) { return tape.find_grad(t)->download<float>(); };
-    if (o.refine_geometry) {
+    if (fit_geometry) {
       // The plane as (n, h) about its initial centre c0: n·(x - c0) + h = 0, h = d + n·c0, so a step of n
       // turns the plane about its own centre instead of about the point nearest the world origin
       // (dL/dn at fixed h = dL/dn - c0 dL/dd).
       std::vector<float> gn = grad(planes.normals), gd = grad(planes.offsets), h(size_t(p.planes()));
-      if (multiview) {
+      if (multiview && o.multiview > 0) {
         const auto ids = out.front_id.download<int32_t>();
+        const auto partner_ids = front_ids(ctx, views, partners, p, o.tau);
         const size_t per = size_t(views.height * views.width);
+        const auto slice = [per](const std::vector<int32_t>& all, size_t b) {
+          return std::vector<int32_t>(all.begin() + std::ptrdiff_t(per * b),
+                                      all.begin() + std::ptrdiff_t(per * (b + 1)));
+        };
         for (size_t b = 0; b < batch.size(); ++b) {
-          const std::vector<int32_t> id(ids.begin() + std::ptrdiff_t(per * b),
-                                        ids.begin() + std::ptrdiff_t(per * (b + 1)));
-          const auto term = multiview->evaluate(batch[b], partners[b], id, p);
+          const std::vector<int32_t> id = slice(ids, b), partner_id = slice(partner_ids, b);
+          const auto term = multiview->evaluate(batch[b], partners[b], id, p, &partner_id);
           const double w = o.multiview / double(batch.size());
           for (size_t k = 0; k < gn.size(); ++k) gn[k] += float(w * term.dnormals[k]);
           for (size_t k = 0; k < gd.size(); ++k) gd[k] += float(w * term.doffsets[k]);

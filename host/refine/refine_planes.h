@@ -12,6 +12,7 @@
 
 #include "host/io/scene.h"
 #include "host/planes/plane_set.h"
+#include "host/refine/multiview_align.h"
 #include "host/refine/multiview_consistency.h"
 #include "host/refine/plane_mlp.h"
 #include "host/refine/plane_params.h"
@@ -38,13 +39,20 @@ struct RefineOptions {
   // 0: the hard order.
   float depth_softness = 0.0f;
   bool refine_geometry = true;  // n, d, centres
+  // Whether the photometric fit also moves n, d and the centres after a multi-view alignment (without
+  // one it always does). Off by default: its loss is fitted as well by wrong planes whose boundary and
+  // texture compensate (it undoes the alignment's geometry), so then the geometry comes from the
+  // alignment and the fit shapes boundary and colour.
+  bool photometric_geometry = false;
   bool refine_boundary = true;  // radii (the raw samples; with mlp every MLP weight is refined)
   bool init_texture_from_frames = true;
   // Weight of the multi-view term (host/refine/multiview_consistency.h) on n, d: each training view's
   // pixels warped through their front plane into the training view multiview_stride places later (or
   // earlier, on odd steps); 0: off. A wider stride is a wider baseline: more parallax per metre of depth.
   double multiview = 0;
-  int multiview_stride = 3;
+  // The partner views and the Gauss-Newton alignment of the geometry by the same term
+  // (host/refine/multiview_align.h), run before the photometric fit when its iterations > 0.
+  MultiViewAlignOptions multiview_align;
   MultiViewOptions multiview_options;
   // The boundary and colour as the MLPs f_b, f_c (host/refine/plane_mlp.h), fitted to the initial radii
   // and texture and then refined through them (AdamW on the device, step lr_mlp), instead of the raw
@@ -61,6 +69,8 @@ struct RefineResult {
   RefineViews views;
   std::array<float, 3> background{};
   double psnr_before = 0, psnr_after = 0;  // held-out frames, working resolution
+  double psnr_aligned = 0;                 // after the multi-view alignment (when it ran)
+  MultiViewAlignResult alignment;
   double train_loss_before = 0, train_loss_after = 0;
   int steps = 0, best_step = 0;
   PlaneMlpFit mlp_fit;       // with options.mlp: how well the MLPs reproduce the initial radii and texture

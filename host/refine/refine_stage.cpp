@@ -22,7 +22,12 @@ nlohmann::json refine_report(const RefineResult& r, const RefineOptions& options
                            {"train_mse_before", r.train_loss_before},
                            {"train_mse_after", r.train_loss_after},
                            {"depth_softness", options.depth_softness},
-                           {"multiview", options.multiview}};
+                           {"multiview", options.multiview},
+                           {"photometric_geometry", options.photometric_geometry}};
+  if (r.alignment.iterations > 0)
+    report["multiview_alignment"] = {{"iterations", r.alignment.iterations},
+                                     {"robust_loss", r.alignment.loss},
+                                     {"psnr_heldout_aligned", r.psnr_aligned}};
   if (options.mlp)
     report["mlp_fit"] = {{"radius_rms_m", r.mlp_fit.radius_rms},
                          {"radius_rms_least_squares_m", r.mlp_fit.radius_rms_lsq},

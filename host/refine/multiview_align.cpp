@@ -1,0 +1,157 @@
+#include "host/refine/multiview_align.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <ostream>
+
+#include "engine/ops/plane_raster.h"
+#include "engine/vk/recorder.h"
+
+namespace uniplane::host {
+
+namespace {
+
+std::vector<std::vector<int32_t>> split_views(const std::vector<int32_t>& all, size_t views, size_t per) {
+  std::vector<std::vector<int32_t>> out(views);
+  for (size_t k = 0; k < views; ++k)
+    out[k].assign(all.begin() + std::ptrdiff_t(per * k), all.begin() + std::ptrdiff_t(per * (k + 1)));
+  return out;
+}
+
+Eigen::Vector3d camera_centre(const RefineViews& views, int v) {
+  const float* m = &views.poses[size_t(16 * v)];
+  return {m[3], m[7], m[11]};
+}
+
+}  // namespace
+
+std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
+                               const PlaneParams& p, float tau) {
+  const ops::RasterPlanes planes = upload_plane_params(ctx, p);
+  std::vector<int32_t> out;
+  // Four views per dispatch bounds the colour buffer the rasterizer needs beside the ids.
+  for (size_t first = 0; first < which.size(); first += 4) {
+    const std::vector<int> part(which.begin() + std::ptrdiff_t(first),
+                                which.begin() + std::ptrdiff_t(std::min(which.size(), first + 4)));
+    const int64_t V = int64_t(part.size());
+    const Tensor colour = Tensor::empty(ctx, {V, views.height, views.width, 3}, DType::f32, "align.colour");
+    const Tensor id = Tensor::empty(ctx, {V, views.height, views.width}, DType::i32, "align.front_id");
+    vk::Recorder rec(ctx);
+    ops::plane_raster(rec, views.cameras(ctx, part), planes, {colour, {}, id}, {.tau = tau});
+    rec.submit_and_wait();
+    const auto ids = id.download<int32_t>();
+    out.insert(out.end(), ids.begin(), ids.end());
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> choose_partners(vk::Context& ctx, const RefineViews& views,
+                                              const std::vector<int>& train, const PlaneParams& p,
+                                              const MultiViewConsistency& mv,
+                                              const MultiViewAlignOptions& o) {
+  const size_t n = train.size(), per = size_t(views.height * views.width);
+  const auto id = split_views(front_ids(ctx, views, train, p, o.tau), n, per);
+  std::vector<std::vector<int>> out(n);
+  for (size_t a = 0; a < n; ++a) {
+    std::vector<std::pair<double, int>> score;
+    for (size_t b = 0; b < n; ++b) {
+      if (b == a) continue;
+      const double baseline =
+          std::min((camera_centre(views, train[a]) - camera_centre(views, train[b])).norm(), o.max_baseline);
+      const int64_t seen = mv.evaluate(train[a], train[b], id[a], p, &id[b]).pixels;
+      score.push_back({-double(seen) * baseline, train[b]});
+    }
+    std::sort(score.begin(), score.end());
+    for (size_t k = 0; k < score.size() && int(k) < std::max(1, o.partners); ++k)
+      out[a].push_back(score[k].second);
+  }
+  return out;
+}
+
+MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews& views,
+                                            const std::vector<int>& train,
+                                            const std::vector<std::vector<int>>& partners,
+                                            const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
+                                            PlaneParams& p, std::ostream& progress) {
+  MultiViewAlignResult res;
+  const size_t P = size_t(p.planes()), n = train.size(), per = size_t(views.height * views.width);
+  const double max_turn = o.max_turn_deg * std::numbers::pi / 180;
+  // Each plane as θ = (α, β, γ) from its start: n = (n0 + α e1 + β e2) / |…|, h = h0 + γ about the
+  // pivot c (its start centre), with a Gaussian prior on θ of the detector's accuracy.
+  std::vector<Eigen::Vector3d> n0(P), e1(P), e2(P), c(P);
+  std::vector<double> h0(P);
+  std::vector<Eigen::Vector3d> theta(P, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < P; ++i) {
+    n0[i] = Eigen::Vector3d(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2]);
+    c[i] = Eigen::Vector3d(p.centres[3 * i], p.centres[3 * i + 1], p.centres[3 * i + 2]);
+    tangent_basis(n0[i], e1[i], e2[i]);
+    h0[i] = n0[i].dot(c[i]) + p.offsets[i];
+  }
+  const double prior_turn = o.prior_turn_deg * std::numbers::pi / 180;
+  const Eigen::Vector3d prior(1 / (prior_turn * prior_turn), 1 / (prior_turn * prior_turn),
+                              1 / (o.prior_shift * o.prior_shift));
+  std::vector<double> frame(9 * P);
+  for (int it = 0; it < o.iterations; ++it) {
+    for (size_t i = 0; i < P; ++i) {
+      const Eigen::Vector3d m = n0[i] + theta[i][0] * e1[i] + theta[i][1] * e2[i];
+      const double len = m.norm();
+      const Eigen::Vector3d nv = m / len;
+      const Eigen::Vector3d da = (e1[i] - nv * nv.dot(e1[i])) / len, db = (e2[i] - nv * nv.dot(e2[i])) / len;
+      for (int j = 0; j < 3; ++j)
+        frame[9 * i + size_t(j)] = c[i][j], frame[9 * i + 3 + size_t(j)] = da[j],
+                      frame[9 * i + 6 + size_t(j)] = db[j];
+    }
+    const auto ids = split_views(front_ids(ctx, views, train, p, o.tau), n, per);
+    std::vector<double> jtj(9 * P, 0.0), jtr(3 * P, 0.0), plane_loss(P, 0.0);
+    std::vector<int64_t> plane_pixels(P, 0);
+    double loss = 0;
+    int64_t pixels = 0;
+    for (size_t a = 0; a < n; ++a)
+      for (int b : partners[a]) {
+        const size_t bi = size_t(std::find(train.begin(), train.end(), b) - train.begin());
+        const auto t = mv.evaluate(train[a], b, ids[a], p, &ids[bi], &frame);
+        loss += t.loss * double(t.pixels);
+        pixels += t.pixels;
+        for (size_t k = 0; k < jtj.size(); ++k) jtj[k] += t.jtj[k];
+        for (size_t k = 0; k < jtr.size(); ++k) jtr[k] += t.jtr[k];
+        for (size_t k = 0; k < P; ++k) plane_loss[k] += t.plane_loss[k], plane_pixels[k] += t.plane_pixels[k];
+      }
+    res.loss.push_back(loss / double(std::max<int64_t>(1, pixels)));
+    // The data term as a likelihood: the residual variance is the plane's own mean loss (at least the
+    // whole set's), so a plane whose pixels disagree whatever the geometry (recesses behind a convex
+    // boundary, view-dependent light, too little texture) trusts them less; neighbouring pixels count
+    // as one per blurred footprint (they are not independent).
+    const double global = std::max(res.loss.back(), 1e-8);
+    int moved = 0;
+    for (size_t i = 0; i < P; ++i) {
+      const double own = plane_pixels[i] > 0 ? plane_loss[i] / (3.0 * double(plane_pixels[i])) : 0;
+      const double noise = std::max(global, own) * o.correlated_pixels;
+      Eigen::Matrix3d H = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&jtj[9 * i]) / noise;
+      Eigen::Vector3d g = Eigen::Vector3d(jtr[3 * i], jtr[3 * i + 1], jtr[3 * i + 2]) / noise;
+      H.diagonal() *= 1 + o.damping;
+      H.diagonal() += prior;
+      g += prior.cwiseProduct(theta[i]);
+      Eigen::Vector3d delta = -H.ldlt().solve(g);
+      if (!delta.allFinite()) continue;
+      // Trust region: the tilt and the shift capped, the direction kept.
+      const double turn = delta.head<2>().norm();
+      if (turn > max_turn) delta.head<2>() *= max_turn / turn;
+      delta[2] = std::clamp(delta[2], -o.max_shift, o.max_shift);
+      theta[i] += delta;
+      const Eigen::Vector3d nv = (n0[i] + theta[i][0] * e1[i] + theta[i][1] * e2[i]).normalized();
+      for (int j = 0; j < 3; ++j) p.normals[3 * i + size_t(j)] = float(nv[j]);
+      p.offsets[i] = float(h0[i] + theta[i][2] - nv.dot(c[i]));
+      if (delta.norm() > 1e-4) ++moved;
+    }
+    project_plane_params(p);
+    ++res.iterations;
+    progress << "refine: multi-view alignment " << it + 1 << "/" << o.iterations << "  robust loss "
+             << res.loss.back() << "  (" << pixels << " pixel pairs, " << moved << " planes moved)\n";
+  }
+  return res;
+}
+
+}  // namespace uniplane::host
