@@ -107,7 +107,8 @@ TEST_F(CliReconstruct, FolderWithPreviewsAndOnlineUpdates) {
 }
 
 // The refined planes stay near the unrefined ones, plane by plane (so both are in the same, input world
-// frame), the glb carries their textures and run.json the held-out PSNR before and after.
+// frame), the glb carries their textures and run.json the held-out PSNR before and after; with
+// --refine-align-iterations run.json reports the multi-view alignment too.
 TEST_F(CliReconstruct, RefineStageWritesRefinedTexturedPlanes) {
   const std::string plain = *dir_ / "unrefined", refined = *dir_ / "refined";
   const auto a = reconstruct(plain, " --random-weights --max-fragments 2 --no-previews");
@@ -140,7 +141,18 @@ TEST_F(CliReconstruct, RefineStageWritesRefinedTexturedPlanes) {
   EXPECT_EQ(r.at("steps").get<int>(), 10);
   EXPECT_GT(r.at("psnr_heldout_before").get<double>(), 5.0);
   EXPECT_GE(r.at("psnr_heldout_after").get<double>(), r.at("psnr_heldout_before").get<double>());
+  EXPECT_FALSE(r.contains("multiview_alignment"));
   EXPECT_FALSE(read_json(plain + "/run.json").contains("refine"));
+
+  const std::string aligned = *dir_ / "aligned";
+  const auto c = reconstruct(aligned,
+                             " --random-weights --max-fragments 2 --no-previews --refine --refine-steps 2 "
+                             "--refine-frames 8 --refine-width 48 --refine-align-iterations 2");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find("refine: multi-view alignment 2/2"), std::string::npos) << c.output;
+  const nlohmann::json ra = read_json(aligned + "/run.json").at("refine");
+  EXPECT_EQ(ra.at("multiview_alignment").at("iterations").get<int>(), 2) << ra.dump(1);
+  EXPECT_EQ(ra.at("multiview_alignment").at("robust_loss").size(), 2u) << ra.dump(1);
 }
 
 TEST_F(CliReconstruct, OneFileOfTheAskedFormat) {

@@ -102,6 +102,30 @@ TEST_F(CliRefine, KeepsTheInputFrameAndImprovesAPerturbedStart) {
       << j.dump(1);
 }
 
+// The multi-view alignment before the photometric fit: reported per iteration, its robust loss falls,
+// the geometry it leaves is closer to the truth, and the photometric fit then keeps it.
+TEST_F(CliRefine, MultiViewAlignmentMovesThePlanesTowardTheTruth) {
+  const auto r =
+      run_cli(UNIPLANE_CLI, refine("aligned", "--perturb --steps 20 --eval-every 10 --align-iterations 4"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("refine: multi-view alignment 4/4"), std::string::npos) << r.output;
+  std::ifstream in(*dir_ / "aligned/refine.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["photometric_geometry"], false);
+  const nlohmann::json& a = j["multiview_alignment"];
+  EXPECT_EQ(a["iterations"], 4) << j.dump(1);
+  const auto loss = a["robust_loss"].get<std::vector<double>>();
+  ASSERT_EQ(loss.size(), 4u);
+  EXPECT_LT(loss.back(), loss.front()) << j.dump(1);
+  EXPECT_TRUE(a["psnr_heldout_aligned"].is_number());
+  const double before = j["errors_before"]["normal_deg_area_weighted"].get<double>();
+  EXPECT_NEAR(before, 5.0, 1e-3);
+  EXPECT_LT(j["errors_after"]["normal_deg_area_weighted"].get<double>(), before - 0.5) << j.dump(1);
+  EXPECT_LT(j["errors_after"]["offset_m_area_weighted"].get<double>(),
+            j["errors_before"]["offset_m_area_weighted"].get<double>() - 0.005)
+      << j.dump(1);
+}
+
 // Through the MLP fields: fitted closely to the perturbed start, then the held-out PSNR rises.
 TEST_F(CliRefine, RefinesThroughTheMlps) {
   const auto r =

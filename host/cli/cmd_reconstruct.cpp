@@ -144,6 +144,12 @@ void add_reconstruct_command(CLI::App& app, GlobalOptions& g) {
       ->capture_default_str();
   cmd->add_option("--refine-frames", a->refine_options.frames, "Frames refinement uses")
       ->capture_default_str();
+  cmd->add_option("--refine-align-iterations", a->refine_options.multiview_align.iterations,
+                  "Multi-view Gauss-Newton iterations aligning the geometry before the photometric fit")
+      ->capture_default_str();
+  cmd->add_option("--refine-depth-softness", a->refine_options.depth_softness,
+                  "Soft depth order of the rasterizer (m); 0: hard order")
+      ->capture_default_str();
   cmd->callback([a, &g] {
     check_network_options(a->net);
     if (a->preview_keyframes < 0) throw CLI::ValidationError("--preview-keyframes", "must be >= 0");

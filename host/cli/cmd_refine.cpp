@@ -183,6 +183,10 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
                   "Gauss-Newton iterations aligning the geometry by multi-view consistency before the "
                   "photometric fit; 0: none")
       ->capture_default_str();
+  cmd->add_option("--multiview-edge-margin", o.multiview_options.edge_margin_px,
+                  "Pixels within this distance of a plane edge (in either view) are left out of the "
+                  "multi-view term")
+      ->capture_default_str();
   cmd->add_option("--multiview-robust-scale", o.multiview_options.robust_scale,
                   "σ² of the multi-view term's Cauchy loss (squared RGB distance): larger residuals "
                   "(occlusions, recesses, clutter) weigh little")

@@ -26,6 +26,37 @@ Eigen::Vector3d camera_centre(const RefineViews& views, int v) {
   return {m[3], m[7], m[11]};
 }
 
+// The term over every training view and its partners: totals, per-plane losses and Gauss-Newton systems.
+struct Sums {
+  std::vector<double> jtj, jtr, plane_loss;
+  std::vector<int64_t> plane_pixels;
+  double loss = 0;
+  int64_t pixels = 0;
+};
+
+Sums accumulate(const std::vector<int>& train, const std::vector<std::vector<int>>& partners,
+                const MultiViewConsistency& mv, const std::vector<std::vector<int32_t>>& ids,
+                const PlaneParams& p, const std::vector<double>& frame) {
+  const size_t P = size_t(p.planes());
+  Sums s;
+  s.jtj.assign(9 * P, 0.0);
+  s.jtr.assign(3 * P, 0.0);
+  s.plane_loss.assign(P, 0.0);
+  s.plane_pixels.assign(P, 0);
+  for (size_t a = 0; a < train.size(); ++a)
+    for (int b : partners[a]) {
+      const size_t bi = size_t(std::find(train.begin(), train.end(), b) - train.begin());
+      const auto t = mv.evaluate(train[a], b, ids[a], p, &ids[bi], &frame);
+      s.loss += t.loss * double(t.pixels);
+      s.pixels += t.pixels;
+      for (size_t k = 0; k < s.jtj.size(); ++k) s.jtj[k] += t.jtj[k];
+      for (size_t k = 0; k < s.jtr.size(); ++k) s.jtr[k] += t.jtr[k];
+      for (size_t k = 0; k < P; ++k)
+        s.plane_loss[k] += t.plane_loss[k], s.plane_pixels[k] += t.plane_pixels[k];
+    }
+  return s;
+}
+
 }  // namespace
 
 std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
@@ -93,7 +124,12 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
   const double prior_turn = o.prior_turn_deg * std::numbers::pi / 180;
   const Eigen::Vector3d prior(1 / (prior_turn * prior_turn), 1 / (prior_turn * prior_turn),
                               1 / (o.prior_shift * o.prior_shift));
-  std::vector<double> frame(9 * P);
+  std::vector<double> frame(9 * P), lambda(P, o.damping);
+  const auto set_plane = [&](size_t i) {
+    const Eigen::Vector3d nv = (n0[i] + theta[i][0] * e1[i] + theta[i][1] * e2[i]).normalized();
+    for (int j = 0; j < 3; ++j) p.normals[3 * i + size_t(j)] = float(nv[j]);
+    p.offsets[i] = float(h0[i] + theta[i][2] - nv.dot(c[i]));
+  };
   for (int it = 0; it < o.iterations; ++it) {
     for (size_t i = 0; i < P; ++i) {
       const Eigen::Vector3d m = n0[i] + theta[i][0] * e1[i] + theta[i][1] * e2[i];
@@ -105,34 +141,25 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
                       frame[9 * i + 6 + size_t(j)] = db[j];
     }
     const auto ids = split_views(front_ids(ctx, views, train, p, o.tau), n, per);
-    std::vector<double> jtj(9 * P, 0.0), jtr(3 * P, 0.0), plane_loss(P, 0.0);
-    std::vector<int64_t> plane_pixels(P, 0);
-    double loss = 0;
-    int64_t pixels = 0;
-    for (size_t a = 0; a < n; ++a)
-      for (int b : partners[a]) {
-        const size_t bi = size_t(std::find(train.begin(), train.end(), b) - train.begin());
-        const auto t = mv.evaluate(train[a], b, ids[a], p, &ids[bi], &frame);
-        loss += t.loss * double(t.pixels);
-        pixels += t.pixels;
-        for (size_t k = 0; k < jtj.size(); ++k) jtj[k] += t.jtj[k];
-        for (size_t k = 0; k < jtr.size(); ++k) jtr[k] += t.jtr[k];
-        for (size_t k = 0; k < P; ++k) plane_loss[k] += t.plane_loss[k], plane_pixels[k] += t.plane_pixels[k];
-      }
-    res.loss.push_back(loss / double(std::max<int64_t>(1, pixels)));
+    const Sums now = accumulate(train, partners, mv, ids, p, frame);
+    res.loss.push_back(now.loss / double(std::max<int64_t>(1, now.pixels)));
     // The data term as a likelihood: the residual variance is the plane's own mean loss (at least the
-    // whole set's), so a plane whose pixels disagree whatever the geometry (recesses behind a convex
-    // boundary, view-dependent light, too little texture) trusts them less; neighbouring pixels count
-    // as one per blurred footprint (they are not independent).
-    const double global = std::max(res.loss.back(), 1e-8);
-    int moved = 0;
+    // whole set's and a floor for 8-bit, resampled frames), so a plane whose pixels disagree whatever
+    // the geometry (recesses behind a convex boundary, view-dependent light) trusts them less;
+    // neighbouring pixels count as one per blurred footprint (they are not independent).
+    const double global = std::max(res.loss.back() / 3, o.min_noise);
+    std::vector<double> noise(P), energy(P);
+    const std::vector<Eigen::Vector3d> theta_now = theta;
     for (size_t i = 0; i < P; ++i) {
-      const double own = plane_pixels[i] > 0 ? plane_loss[i] / (3.0 * double(plane_pixels[i])) : 0;
-      const double noise = std::max(global, own) * o.correlated_pixels;
-      Eigen::Matrix3d H = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&jtj[9 * i]) / noise;
-      Eigen::Vector3d g = Eigen::Vector3d(jtr[3 * i], jtr[3 * i + 1], jtr[3 * i + 2]) / noise;
-      H.diagonal() *= 1 + o.damping;
+      const double own =
+          now.plane_pixels[i] > 0 ? now.plane_loss[i] / (3.0 * double(now.plane_pixels[i])) : 0;
+      noise[i] = std::max(global, own) * o.correlated_pixels;
+      energy[i] = 0.5 * now.plane_loss[i] / noise[i] + 0.5 * theta[i].dot(prior.cwiseProduct(theta[i]));
+      Eigen::Matrix3d H =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&now.jtj[9 * i]) / noise[i];
+      Eigen::Vector3d g = Eigen::Vector3d(now.jtr[3 * i], now.jtr[3 * i + 1], now.jtr[3 * i + 2]) / noise[i];
       H.diagonal() += prior;
+      H.diagonal() *= 1 + lambda[i];
       g += prior.cwiseProduct(theta[i]);
       Eigen::Vector3d delta = -H.ldlt().solve(g);
       if (!delta.allFinite()) continue;
@@ -141,15 +168,30 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
       if (turn > max_turn) delta.head<2>() *= max_turn / turn;
       delta[2] = std::clamp(delta[2], -o.max_shift, o.max_shift);
       theta[i] += delta;
-      const Eigen::Vector3d nv = (n0[i] + theta[i][0] * e1[i] + theta[i][1] * e2[i]).normalized();
-      for (int j = 0; j < 3; ++j) p.normals[3 * i + size_t(j)] = float(nv[j]);
-      p.offsets[i] = float(h0[i] + theta[i][2] - nv.dot(c[i]));
-      if (delta.norm() > 1e-4) ++moved;
+      set_plane(i);
+    }
+    // Levenberg-Marquardt: each plane's step is kept only where it lowers that plane's energy (its
+    // pixels' robust loss, same front ids, plus the prior); otherwise it is undone and damped harder.
+    const Sums next = accumulate(train, partners, mv, ids, p, frame);
+    int moved = 0;
+    for (size_t i = 0; i < P; ++i) {
+      if (theta[i] == theta_now[i]) continue;
+      const double mean = next.plane_pixels[i] > 0 ? next.plane_loss[i] / double(next.plane_pixels[i]) : 0;
+      const double data = now.plane_pixels[i] > 0 ? mean * double(now.plane_pixels[i]) : 0;
+      const double e = 0.5 * data / noise[i] + 0.5 * theta[i].dot(prior.cwiseProduct(theta[i]));
+      if (next.plane_pixels[i] > 0 && e < energy[i]) {
+        lambda[i] = std::max(lambda[i] / 3, 1e-4);
+        ++moved;
+      } else {
+        lambda[i] = std::min(lambda[i] * 10, 1e6);
+        theta[i] = theta_now[i];
+        set_plane(i);
+      }
     }
     project_plane_params(p);
     ++res.iterations;
     progress << "refine: multi-view alignment " << it + 1 << "/" << o.iterations << "  robust loss "
-             << res.loss.back() << "  (" << pixels << " pixel pairs, " << moved << " planes moved)\n";
+             << res.loss.back() << "  (" << now.pixels << " pixel pairs, " << moved << " planes moved)\n";
   }
   return res;
 }

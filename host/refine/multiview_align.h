@@ -30,6 +30,7 @@ struct MultiViewAlignOptions {
   double prior_turn_deg = 5.0;
   double prior_shift = 0.05;     // m
   double correlated_pixels = 9;  // pixels per independent residual (the blur's footprint)
+  double min_noise = 1e-4;       // floor of the residual variance per channel (8-bit, resampled frames)
   float tau = 0.02f;             // the rasterizer's boundary softness for the front ids
 };
 
@@ -50,9 +51,9 @@ struct MultiViewAlignResult {
   int iterations = 0;
 };
 
-// o.iterations Gauss-Newton steps on p's normals and offsets (pivots: p's centres at the start),
-// re-rendering the front ids every iteration; planes with too little evidence (a singular system)
-// stay. Progress lines go to `progress`.
+// o.iterations Levenberg-Marquardt steps on p's normals and offsets (pivots: p's centres at the start),
+// re-rendering the front ids every iteration; a plane's step is kept only where it lowers that plane's
+// robust loss plus prior, and planes with too little evidence stay. Progress lines go to `progress`.
 MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews& views,
                                             const std::vector<int>& train,
                                             const std::vector<std::vector<int>>& partners,

@@ -86,8 +86,8 @@ MultiViewConsistency::Term MultiViewConsistency::evaluate(int a, int b, const st
   const size_t per = size_t(H * W * 3);
   const float* Ia = &blurred_[per * size_t(a)];
   const float* Ib = &blurred_[per * size_t(b)];
-  // Only pixels off the planes' edges in both views (window radius: twice the blur).
-  const int64_t margin = int64_t(std::ceil(2 * options_.blur_px));
+  // Only pixels off the planes' edges in both views.
+  const int64_t margin = options_.edge_margin_px;
   const std::vector<uint8_t> inside_a = interior(front_id, W, H, margin);
   const std::vector<uint8_t> inside_b =
       partner_id ? interior(*partner_id, W, H, margin) : std::vector<uint8_t>();

@@ -29,6 +29,8 @@ struct MultiViewOptions {
   // before comparing: frames differ in exposure and white balance. The gain is held fixed in the
   // gradient (exact for the squared loss, whose minimiser it is).
   bool compensate_exposure = true;
+  // Pixels within this many pixels of a plane edge (in either view's front ids) are left out.
+  int edge_margin_px = 3;
 };
 
 // An orthonormal basis (e1, e2) of the plane orthogonal to the unit vector n (n, e1, e2 right-handed).
