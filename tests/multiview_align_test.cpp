@@ -1,7 +1,8 @@
 // The multi-view alignment of the refinement (host/refine/multiview_align.h) on the device: views of a
 // textured square plane rendered analytically, with different exposures; partners are chosen by
 // overlap x baseline, and Gauss-Newton brings a tilted, shifted plane back to the truth (the
-// rasterizer's front ids deciding which pixels belong to it).
+// rasterizer's front ids deciding which pixels belong to it), and a plane's own loops keep the pixels
+// of a recess behind its opening out.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -34,9 +35,22 @@ PlaneSet square_plane() {
   return set;
 }
 
+// The same plane as the four rectangles around a 1.2 m x 1.2 m opening in its middle.
+PlaneSet plane_with_opening() {
+  PlaneSet set = square_plane();
+  const double e = 2, w = 0.6;
+  set.planes[0].polygons = {{{-e, -e, 3}, {e, -e, 3}, {e, -w, 3}, {-e, -w, 3}},
+                            {{-e, w, 3}, {e, w, 3}, {e, e, 3}, {-e, e, 3}},
+                            {{-e, -w, 3}, {-w, -w, 3}, {-w, w, 3}, {-e, w, 3}},
+                            {{w, -w, 3}, {e, -w, 3}, {e, w, 3}, {w, w, 3}}};
+  mesh_from_polygons(set.planes[0]);
+  return set;
+}
+
 // Cameras at x = xs looking along +z, each turned slightly toward the middle; the second and later
-// views' exposures differ by up to ±15%.
-RefineViews views_along(const std::vector<double>& xs) {
+// views' exposures differ by up to ±15%. With `recess`, the plane's opening (|x|, |y| < 0.6) shows a
+// textured surface that much farther away.
+RefineViews views_along(const std::vector<double>& xs, double recess = 0) {
   RefineViews v;
   v.width = kW;
   v.height = kH;
@@ -54,7 +68,9 @@ RefineViews views_along(const std::vector<double>& xs) {
       for (int64_t x = 0; x < kW; ++x) {
         const Eigen::Vector3d dir = R * Eigen::Vector3d((double(x) - 0.5 * double(kW - 1)) / kFocal,
                                                         (double(y) - 0.5 * double(kH - 1)) / kFocal, 1);
-        const Eigen::Vector3d X = o + (3 - o.z()) / dir.z() * dir;
+        Eigen::Vector3d X = o + (3 - o.z()) / dir.z() * dir;
+        if (recess > 0 && std::abs(X.x()) < 0.6 && std::abs(X.y()) < 0.6)
+          X = o + (3 + recess - o.z()) / dir.z() * dir;
         v.images.push_back(float(exposure * (0.5 + 0.3 * std::sin(5.1 * X.x()) * std::cos(4.3 * X.y()))));
         v.images.push_back(float(exposure * (0.5 + 0.2 * std::cos(4.7 * X.x() + 3.9 * X.y()))));
         v.images.push_back(float(exposure * (0.4 + 0.3 * std::sin(3.3 * X.x() - 4.9 * X.y()))));
@@ -100,6 +116,33 @@ TEST_F(MultiViewAlign, BringsAPerturbedPlaneBack) {
   EXPECT_LT(after.normal_deg, 0.3);
   EXPECT_LT(after.offset_m, 0.005);
   EXPECT_NE(log.str().find("multi-view alignment 15/15"), std::string::npos);
+}
+
+TEST_F(MultiViewAlign, OpeningsInTheFootprintAreLeftOut) {
+  // A 40 cm deep recess behind the plane's opening, which its convex boundary covers: with the plane's
+  // own loops as footprints the recess is left out and the plane comes back; without them it is pulled
+  // toward the recess.
+  const RefineViews views = views_along({-0.4, -0.15, 0.1, 0.35, 0.6}, 0.4);
+  const PlaneSet truth = plane_with_opening();
+  const PlaneSet moved = perturb_planes(truth, {.normal_deg = 3, .offset_m = 0.05, .shrink = 0.0, .seed = 2});
+  const std::vector<int> train = {0, 1, 2, 3, 4};
+  MultiViewAlignOptions o;
+  o.iterations = 15;
+  const MultiViewConsistency mv(views, {.blur_px = 1.0});
+  const auto run = [&](bool masked) {
+    PlaneParams p = plane_params_from_set(moved, {32, 8, 4}, "test");
+    const std::vector<PlaneFootprint> footprints = plane_footprints(moved, p);
+    EXPECT_EQ(footprints[0].loops.size(), 4u);
+    const auto* f = masked ? &footprints : nullptr;
+    std::ostringstream log;
+    align_planes_multiview(ctx(), views, train, choose_partners(ctx(), views, train, p, mv, o, f), mv, o, p,
+                           log, f);
+    return plane_set_errors(plane_set_from_params(moved, p), truth);
+  };
+  const PlaneSetErrors with = run(true), without = run(false);
+  EXPECT_LT(with.normal_deg, 0.3);
+  EXPECT_LT(with.offset_m, 0.005);
+  EXPECT_GT(without.offset_m, 2 * with.offset_m + 0.005) << without.normal_deg << " " << without.offset_m;
 }
 
 TEST_F(MultiViewAlign, WithoutEvidenceThePlaneStays) {

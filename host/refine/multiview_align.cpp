@@ -57,7 +57,73 @@ Sums accumulate(const std::vector<int>& train, const std::vector<std::vector<int
   return s;
 }
 
+bool inside_loops(const std::vector<std::vector<Eigen::Vector2d>>& loops, const Eigen::Vector2d& q) {
+  for (const auto& loop : loops) {
+    bool in = false;
+    for (size_t a = 0, b = loop.size() - 1; a < loop.size(); b = a++)
+      if ((loop[a].y() > q.y()) != (loop[b].y() > q.y()) &&
+          q.x() <
+              (loop[b].x() - loop[a].x()) * (q.y() - loop[a].y()) / (loop[b].y() - loop[a].y()) + loop[a].x())
+        in = !in;
+    if (in) return true;
+  }
+  return false;
+}
+
+// Front ids of views `which`, with the pixels whose ray hits their plane outside its footprint set to -1.
+std::vector<std::vector<int32_t>> masked_ids(vk::Context& ctx, const RefineViews& views,
+                                             const std::vector<int>& which, const PlaneParams& p, float tau,
+                                             const std::vector<PlaneFootprint>* footprints) {
+  const size_t per = size_t(views.height * views.width);
+  auto ids = split_views(front_ids(ctx, views, which, p, tau), which.size(), per);
+  if (!footprints) return ids;
+  for (size_t k = 0; k < which.size(); ++k) {
+    const float* K = &views.intrinsics[size_t(4 * which[k])];
+    const float* m = &views.poses[size_t(16 * which[k])];
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c) = m[4 * r + c];
+    const Eigen::Vector3d o(m[3], m[7], m[11]);
+    for (int64_t y = 0; y < views.height; ++y)
+      for (int64_t x = 0; x < views.width; ++x) {
+        int32_t& id = ids[k][size_t(y * views.width + x)];
+        if (id < 0 || id >= int32_t(p.planes()) || (*footprints)[size_t(id)].loops.empty()) continue;
+        const PlaneFootprint& f = (*footprints)[size_t(id)];
+        const size_t i = size_t(id);
+        const Eigen::Vector3d n(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2]);
+        const Eigen::Vector3d dir =
+            R * Eigen::Vector3d((double(x) - K[2]) / K[0], (double(y) - K[3]) / K[1], 1.0);
+        const double den = n.dot(dir);
+        if (std::abs(den) < 1e-9) continue;
+        const Eigen::Vector3d X = o - (n.dot(o) + p.offsets[i]) / den * dir;
+        if (!inside_loops(f.loops, {f.u.dot(X - f.origin), f.v.dot(X - f.origin)})) id = -1;
+      }
+  }
+  return ids;
+}
+
 }  // namespace
+
+std::vector<PlaneFootprint> plane_footprints(const PlaneSet& set, const PlaneParams& p) {
+  std::vector<PlaneFootprint> out(size_t(p.planes()));
+  for (size_t i = 0; i < out.size(); ++i) {
+    PlaneFootprint& f = out[i];
+    f.origin = Eigen::Vector3d(p.centres[3 * i], p.centres[3 * i + 1], p.centres[3 * i + 2]);
+    const Eigen::Vector3d n(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2]);
+    f.u = Eigen::Vector3d(p.axes[3 * i], p.axes[3 * i + 1], p.axes[3 * i + 2]);
+    f.v = n.cross(f.u);
+    for (const Plane& q : set.planes) {
+      if (q.id != p.ids[i]) continue;
+      for (const auto& loop : q.polygons) {
+        if (loop.size() < 3) continue;
+        f.loops.emplace_back();
+        for (const Eigen::Vector3d& X : loop)
+          f.loops.back().push_back({f.u.dot(X - f.origin), f.v.dot(X - f.origin)});
+      }
+    }
+  }
+  return out;
+}
 
 std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
                                const PlaneParams& p, float tau) {
@@ -81,10 +147,10 @@ std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const
 
 std::vector<std::vector<int>> choose_partners(vk::Context& ctx, const RefineViews& views,
                                               const std::vector<int>& train, const PlaneParams& p,
-                                              const MultiViewConsistency& mv,
-                                              const MultiViewAlignOptions& o) {
-  const size_t n = train.size(), per = size_t(views.height * views.width);
-  const auto id = split_views(front_ids(ctx, views, train, p, o.tau), n, per);
+                                              const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
+                                              const std::vector<PlaneFootprint>* footprints) {
+  const size_t n = train.size();
+  const auto id = masked_ids(ctx, views, train, p, o.tau, footprints);
   std::vector<std::vector<int>> out(n);
   for (size_t a = 0; a < n; ++a) {
     std::vector<std::pair<double, int>> score;
@@ -106,9 +172,10 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
                                             const std::vector<int>& train,
                                             const std::vector<std::vector<int>>& partners,
                                             const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
-                                            PlaneParams& p, std::ostream& progress) {
+                                            PlaneParams& p, std::ostream& progress,
+                                            const std::vector<PlaneFootprint>* footprints) {
   MultiViewAlignResult res;
-  const size_t P = size_t(p.planes()), n = train.size(), per = size_t(views.height * views.width);
+  const size_t P = size_t(p.planes());
   const double max_turn = o.max_turn_deg * std::numbers::pi / 180;
   // Each plane as θ = (α, β, γ) from its start: n = (n0 + α e1 + β e2) / |…|, h = h0 + γ about the
   // pivot c (its start centre), with a Gaussian prior on θ of the detector's accuracy.
@@ -140,7 +207,7 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
         frame[9 * i + size_t(j)] = c[i][j], frame[9 * i + 3 + size_t(j)] = da[j],
                       frame[9 * i + 6 + size_t(j)] = db[j];
     }
-    const auto ids = split_views(front_ids(ctx, views, train, p, o.tau), n, per);
+    const auto ids = masked_ids(ctx, views, train, p, o.tau, footprints);
     const Sums now = accumulate(train, partners, mv, ids, p, frame);
     res.loss.push_back(now.loss / double(std::max<int64_t>(1, now.pixels)));
     // The data term as a likelihood: the residual variance is the plane's own mean loss (at least the

@@ -8,10 +8,13 @@
 // in tens of iterations where Adam at a safe step took hundreds and stalled.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <iosfwd>
 #include <vector>
 
+#include "host/planes/plane_set.h"
 #include "host/refine/multiview_consistency.h"
 #include "host/refine/plane_params.h"
 #include "host/refine/refine_views.h"
@@ -34,6 +37,20 @@ struct MultiViewAlignOptions {
   float tau = 0.02f;             // the rasterizer's boundary softness for the front ids
 };
 
+// A plane's own extent, beside the rasterizer's convex radial boundary: its polygons (a union of loops)
+// in 2D coordinates along (u, v) about origin, taken at the start. A wall's loops leave out its window
+// and door openings, whose recessed pixels the convex boundary covers and which pull the plane toward
+// the recess.
+struct PlaneFootprint {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(), u = Eigen::Vector3d::UnitX(),
+                  v = Eigen::Vector3d::UnitY();
+  std::vector<std::vector<Eigen::Vector2d>> loops;  // none: no mask
+};
+
+// For each plane of p, the polygons of the plane of `set` with its id (in p's in-plane frame: centre,
+// axis, n x axis).
+std::vector<PlaneFootprint> plane_footprints(const PlaneSet& set, const PlaneParams& p);
+
 // The front plane index of every pixel of views `which` (V, H, W; -1: none), rendered with p.
 std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const std::vector<int>& which,
                                const PlaneParams& p, float tau);
@@ -42,9 +59,11 @@ std::vector<int32_t> front_ids(vk::Context& ctx, const RefineViews& views, const
 // that see the most of its planes' pixels times their baseline (capped at o.max_baseline). A video
 // circling a room gives neighbours in time that barely move and views half a loop away that see other
 // walls; both say nothing about depth.
+// With footprints (one per plane of p), pixels whose hit lies outside their plane's loops count as none.
 std::vector<std::vector<int>> choose_partners(vk::Context& ctx, const RefineViews& views,
                                               const std::vector<int>& train, const PlaneParams& p,
-                                              const MultiViewConsistency& mv, const MultiViewAlignOptions& o);
+                                              const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
+                                              const std::vector<PlaneFootprint>* footprints = nullptr);
 
 struct MultiViewAlignResult {
   std::vector<double> loss;  // the robust loss per iteration (before its step)
@@ -58,6 +77,7 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
                                             const std::vector<int>& train,
                                             const std::vector<std::vector<int>>& partners,
                                             const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
-                                            PlaneParams& p, std::ostream& progress);
+                                            PlaneParams& p, std::ostream& progress,
+                                            const std::vector<PlaneFootprint>* footprints = nullptr);
 
 }  // namespace uniplane::host

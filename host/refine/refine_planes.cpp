@@ -158,10 +158,12 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
   res.initial = p;
   std::unique_ptr<MultiViewConsistency> multiview;
   std::vector<std::vector<int>> partners_of;
+  std::vector<PlaneFootprint> footprints;
   const bool align = o.refine_geometry && o.multiview_align.iterations > 0;
   if ((o.multiview > 0 || align) && res.train_views.size() > 1) {
     multiview = std::make_unique<MultiViewConsistency>(views, o.multiview_options);
-    partners_of = choose_partners(ctx, views, res.train_views, p, *multiview, o.multiview_align);
+    footprints = plane_footprints(aligned, p);
+    partners_of = choose_partners(ctx, views, res.train_views, p, *multiview, o.multiview_align, &footprints);
   }
   const auto val_images = views.images_of(res.val_views);
   const auto val_psnr = [&](const PlaneParams& q) {
@@ -176,7 +178,7 @@ RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet&
            << ", held-out PSNR " << res.psnr_before << " dB\n";
   if (multiview && align) {
     res.alignment = align_planes_multiview(ctx, views, res.train_views, partners_of, *multiview,
-                                           o.multiview_align, p, progress);
+                                           o.multiview_align, p, progress, &footprints);
     // The texture again, from the frames through the aligned planes.
     if (o.init_texture_from_frames) texture_from_frames(ctx, views, res.train_views, p, o.tau);
     res.psnr_aligned = val_psnr(p);
