@@ -177,6 +177,7 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
   MultiViewAlignResult res;
   const size_t P = size_t(p.planes());
   const double max_turn = o.max_turn_deg * std::numbers::pi / 180;
+  const double max_total_turn = o.max_total_turn_deg * std::numbers::pi / 180;
   // Each plane as θ = (α, β, γ) from its start: n = (n0 + α e1 + β e2) / |…|, h = h0 + γ about the
   // pivot c (its start centre), with a Gaussian prior on θ of the detector's accuracy.
   std::vector<Eigen::Vector3d> n0(P), e1(P), e2(P), c(P);
@@ -238,15 +239,20 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
       set_plane(i);
     }
     // Levenberg-Marquardt: each plane's step is kept only where it lowers that plane's energy (its
-    // pixels' robust loss, same front ids, plus the prior); otherwise it is undone and damped harder.
+    // pixels' robust loss, same front ids, plus the prior) and its tilt stays within the bound;
+    // otherwise it is undone and damped harder. A pixel the step loses (its warp now falls on another
+    // plane or off the partner) counts as a gross mismatch, or a plane could shed its hardest pixels.
     const Sums next = accumulate(train, partners, mv, ids, p, frame);
+    const double lost =
+        mv.options().robust_scale * std::log1p(o.lost_pixel_residual / mv.options().robust_scale);
     int moved = 0;
     for (size_t i = 0; i < P; ++i) {
       if (theta[i] == theta_now[i]) continue;
-      const double mean = next.plane_pixels[i] > 0 ? next.plane_loss[i] / double(next.plane_pixels[i]) : 0;
-      const double data = now.plane_pixels[i] > 0 ? mean * double(now.plane_pixels[i]) : 0;
+      const double data = next.plane_loss[i] +
+                          lost * double(std::max<int64_t>(0, now.plane_pixels[i] - next.plane_pixels[i]));
       const double e = 0.5 * data / noise[i] + 0.5 * theta[i].dot(prior.cwiseProduct(theta[i]));
-      if (next.plane_pixels[i] > 0 && e < energy[i]) {
+      const bool within = theta[i].head<2>().norm() <= max_total_turn;
+      if (next.plane_pixels[i] > 0 && e < energy[i] && within) {
         lambda[i] = std::max(lambda[i] / 3, 1e-4);
         ++moved;
       } else {

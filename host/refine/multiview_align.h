@@ -28,6 +28,11 @@ struct MultiViewAlignOptions {
   double damping = 1e-2;      // Levenberg-Marquardt λ, relative to the system's diagonal
   double max_turn_deg = 2.0;  // largest tilt per iteration
   double max_shift = 0.03;    // largest move along the normal per iteration (m)
+  // The largest tilt of the whole correction (three times the prior): past it the frames are
+  // explaining something the plane model cannot hold, not the plane.
+  double max_total_turn_deg = 15.0;
+  // The squared RGB residual a pixel lost by a step is charged at (a gross mismatch).
+  double lost_pixel_residual = 1e-3;
   // The prior on each plane's correction (Gaussian, σ): the detector's accuracy. Planes the frames say
   // little about (seen at grazing angles, untextured) stay near where they started.
   double prior_turn_deg = 5.0;

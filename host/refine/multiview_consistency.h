@@ -60,6 +60,8 @@ class MultiViewConsistency {
                 const std::vector<int32_t>* partner_id = nullptr,
                 const std::vector<double>* frame = nullptr) const;
 
+  const MultiViewOptions& options() const { return options_; }
+
  private:
   struct Sample;
   const RefineViews* views_;
