@@ -187,6 +187,16 @@ void add_refine_command(CLI::App& app, GlobalOptions& g) {
                   "Pixels within this distance of a plane edge (in either view) are left out of the "
                   "multi-view term")
       ->capture_default_str();
+  cmd->add_option("--align-correlated-pixels", o.multiview_align.correlated_pixels,
+                  "Pixels per independent residual in the alignment's likelihood: larger trusts the frames "
+                  "less against the prior")
+      ->capture_default_str();
+  cmd->add_option("--align-prior-deg", o.multiview_align.prior_turn_deg,
+                  "The alignment's prior on each plane's tilt (σ, degrees)")
+      ->capture_default_str();
+  cmd->add_option("--align-prior-shift", o.multiview_align.prior_shift,
+                  "The alignment's prior on each plane's shift (σ, m)")
+      ->capture_default_str();
   cmd->add_option("--multiview-robust-scale", o.multiview_options.robust_scale,
                   "σ² of the multi-view term's Cauchy loss (squared RGB distance): larger residuals "
                   "(occlusions, recesses, clutter) weigh little")
