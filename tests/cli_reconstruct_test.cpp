@@ -155,6 +155,15 @@ TEST_F(CliReconstruct, RefineStageWritesRefinedTexturedPlanes) {
   EXPECT_EQ(ra.at("multiview_alignment").at("robust_loss").size(), 2u) << ra.dump(1);
 }
 
+TEST_F(CliReconstruct, BadRefineOptionsAreRefusedBeforeTheReconstruction) {
+  const std::string out = *dir_ / "bad-refine";
+  const auto r = reconstruct(out, " --random-weights --max-fragments 2 --refine --refine-width 0");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reconstruct --refine: refine options: width >= 1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("fragment"), std::string::npos) << r.output;  // nothing was reconstructed
+  EXPECT_FALSE(fs::exists(out + "/planes.json"));
+}
+
 TEST_F(CliReconstruct, OneFileOfTheAskedFormat) {
   // The .ply (the mesh eval reads); .glb and .json go through the same writer (reconstruction_outputs_test).
   const std::string folder = *dir_ / "single", out = folder + "/planes.ply";

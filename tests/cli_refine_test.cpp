@@ -154,6 +154,10 @@ TEST_F(CliRefine, BadInputFails) {
   r = run_cli(UNIPLANE_CLI, refine("bad", "--tau 0"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("tau > 0"), std::string::npos) << r.output;
+  r = run_cli(UNIPLANE_CLI, refine("bad", "--align-iterations 2 --multiview-robust-scale 0"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("robust scale > 0"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "bad/planes.json"));
 }
 
 }  // namespace

@@ -153,6 +153,8 @@ void add_reconstruct_command(CLI::App& app, GlobalOptions& g) {
   cmd->callback([a, &g] {
     check_network_options(a->net);
     if (a->preview_keyframes < 0) throw CLI::ValidationError("--preview-keyframes", "must be >= 0");
+    // Refinement runs after the whole reconstruction: its options are refused before it, not after.
+    if (a->refine) host::validate_refine_options(a->refine_options, "reconstruct --refine");
     run_reconstruct(*a, g);
   });
 }

@@ -135,13 +135,27 @@ std::vector<float> render_views(vk::Context& ctx, const RefineViews& views, cons
   return out;
 }
 
+void validate_refine_options(const RefineOptions& o, const std::string& what) {
+  if (o.width < 1 || o.frames < 1 || o.holdout_every < 2 || o.batch_views < 1 || o.max_steps < 0 ||
+      o.eval_every < 1 || o.patience < 1 || !(o.tau > 0))
+    throw Error(
+        what +
+        ": refine options: width >= 1, frames >= 1, holdout_every >= 2, batch_views >= 1, eval_every >= 1, "
+        "patience >= 1 and tau > 0 are required");
+  const MultiViewAlignOptions& al = o.multiview_align;
+  const MultiViewOptions& mo = o.multiview_options;
+  if (al.iterations < 0 || al.partners < 1 || !(al.max_baseline > 0) || !(al.prior_turn_deg > 0) ||
+      !(al.prior_shift > 0) || !(al.correlated_pixels > 0) || !(al.min_noise > 0) || !(mo.robust_scale > 0) ||
+      mo.edge_margin_px < 0 || !(mo.blur_px >= 0) || !(o.multiview >= 0) || !(o.depth_softness >= 0))
+    throw Error(what +
+                ": refine options: align iterations >= 0, partners >= 1, a positive baseline cap, prior, "
+                "correlated pixels and noise floor, robust scale > 0, edge margin >= 0, blur >= 0 and "
+                "multiview weight and depth softness >= 0 are required");
+}
+
 RefineResult refine_planes(vk::Context& ctx, const Scene& scene, const PlaneSet& aligned,
                            const RefineOptions& o, std::ostream& progress) {
-  if (o.holdout_every < 2 || o.batch_views < 1 || o.max_steps < 0 || o.eval_every < 1 || o.patience < 1 ||
-      !(o.tau > 0))
-    throw Error(scene.root +
-                ": refine options: holdout_every >= 2, batch_views >= 1, eval_every >= 1, "
-                "patience >= 1 and tau > 0 are required");
+  validate_refine_options(o, scene.root);
   RefineResult res;
   res.views = load_refine_views(scene, o.frames, o.width);
   const RefineViews& views = res.views;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <string>
 #include <vector>
 
 #include "host/io/scene.h"
@@ -62,6 +63,10 @@ struct RefineOptions {
   PlaneMlpFitOptions mlp_fit;
   double lr_mlp = 1e-3;
 };
+
+// Throws Error naming `what` and the rule broken when an option is out of range (so that a caller can
+// refuse them before any work).
+void validate_refine_options(const RefineOptions& o, const std::string& what);
 
 struct RefineResult {
   PlaneParams initial, refined;
