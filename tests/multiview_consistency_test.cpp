@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "host/planes/polygon_triangulation.h"
 #include "host/refine/multiview_consistency.h"
 
 namespace uniplane::host {
@@ -134,8 +135,7 @@ TEST(MultiViewConsistency, GaussNewtonSystemMatchesTheGradient) {
   const std::vector<int32_t> ids(size_t(kW * kH), 0);
   const PlaneParams p = plane(0.04, -0.03, -3.3);
   const Eigen::Vector3d n(p.normals[0], p.normals[1], p.normals[2]), c(0.1, -0.2, 3.2);
-  Eigen::Vector3d e1, e2;
-  tangent_basis(n, e1, e2);
+  const auto [e1, e2] = plane_basis(n);
   EXPECT_NEAR(e1.dot(n), 0.0, 1e-12);
   EXPECT_NEAR(e2.dot(n), 0.0, 1e-12);
   EXPECT_NEAR(e1.cross(e2).dot(n), 1.0, 1e-6);  // n is float

@@ -44,6 +44,17 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_basis(const Eigen::Vector3d& n
   return {u, n.cross(u)};
 }
 
+bool inside_polygon(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& x) {
+  bool in = false;
+  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+    const Eigen::Vector2d &a = loop[i], &b = loop[j];
+    if ((a.y() > x.y()) != (b.y() > x.y()) &&
+        x.x() < (b.x() - a.x()) * (x.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
 std::vector<Eigen::Vector3i> triangulate_polygon(const std::vector<Eigen::Vector2d>& loop) {
   if (loop.size() < 3) throw Error("triangulate_polygon: a polygon needs at least 3 vertices");
   const double area = signed_area(loop);

@@ -14,6 +14,9 @@ namespace uniplane::host {
 // Orthonormal (u, v) spanning the plane with u × v = n, chosen deterministically from n.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_basis(const Eigen::Vector3d& normal);
 
+// Whether x lies inside the closed loop (even-odd crossings; either winding).
+bool inside_polygon(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& x);
+
 // Ear clipping of one simple polygon (no holes, either winding). Returns triangles as indices into
 // `loop`, counter-clockwise in the (x, y) frame of the points. Throws Error for fewer than 3 points,
 // zero area, or a self-intersecting loop that leaves no ear.

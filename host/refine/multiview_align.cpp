@@ -6,9 +6,11 @@
 #include <cmath>
 #include <numbers>
 #include <ostream>
+#include <tuple>
 
 #include "engine/ops/plane_raster.h"
 #include "engine/vk/recorder.h"
+#include "host/planes/polygon_triangulation.h"
 
 namespace uniplane::host {
 
@@ -57,19 +59,6 @@ Sums accumulate(const std::vector<int>& train, const std::vector<std::vector<int
   return s;
 }
 
-bool inside_loops(const std::vector<std::vector<Eigen::Vector2d>>& loops, const Eigen::Vector2d& q) {
-  for (const auto& loop : loops) {
-    bool in = false;
-    for (size_t a = 0, b = loop.size() - 1; a < loop.size(); b = a++)
-      if ((loop[a].y() > q.y()) != (loop[b].y() > q.y()) &&
-          q.x() <
-              (loop[b].x() - loop[a].x()) * (q.y() - loop[a].y()) / (loop[b].y() - loop[a].y()) + loop[a].x())
-        in = !in;
-    if (in) return true;
-  }
-  return false;
-}
-
 // Front ids of views `which`, with the pixels whose ray hits their plane outside its footprint set to -1.
 std::vector<std::vector<int32_t>> masked_ids(vk::Context& ctx, const RefineViews& views,
                                              const std::vector<int>& which, const PlaneParams& p, float tau,
@@ -96,7 +85,10 @@ std::vector<std::vector<int32_t>> masked_ids(vk::Context& ctx, const RefineViews
         const double den = n.dot(dir);
         if (std::abs(den) < 1e-9) continue;
         const Eigen::Vector3d X = o - (n.dot(o) + p.offsets[i]) / den * dir;
-        if (!inside_loops(f.loops, {f.u.dot(X - f.origin), f.v.dot(X - f.origin)})) id = -1;
+        const Eigen::Vector2d q(f.u.dot(X - f.origin), f.v.dot(X - f.origin));
+        // The loops are a union: inside any one of them is inside the plane.
+        if (std::none_of(f.loops.begin(), f.loops.end(), [&](const auto& l) { return inside_polygon(l, q); }))
+          id = -1;
       }
   }
   return ids;
@@ -186,7 +178,7 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
   for (size_t i = 0; i < P; ++i) {
     n0[i] = Eigen::Vector3d(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2]);
     c[i] = Eigen::Vector3d(p.centres[3 * i], p.centres[3 * i + 1], p.centres[3 * i + 2]);
-    tangent_basis(n0[i], e1[i], e2[i]);
+    std::tie(e1[i], e2[i]) = plane_basis(n0[i]);
     h0[i] = n0[i].dot(c[i]) + p.offsets[i];
   }
   const double prior_turn = o.prior_turn_deg * std::numbers::pi / 180;

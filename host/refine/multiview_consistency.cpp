@@ -42,12 +42,6 @@ std::vector<uint8_t> interior(const std::vector<int32_t>& id, int64_t W, int64_t
 
 }  // namespace
 
-void tangent_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
-  const Vector3d helper = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-  e1 = n.cross(helper).normalized();
-  e2 = n.cross(e1);
-}
-
 struct MultiViewConsistency::Sample {
   int32_t plane = 0;
   double den = 0;

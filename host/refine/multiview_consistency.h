@@ -11,8 +11,6 @@
 // count little.
 #pragma once
 
-#include <Eigen/Core>
-
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -32,9 +30,6 @@ struct MultiViewOptions {
   // Pixels within this many pixels of a plane edge (in either view's front ids) are left out.
   int edge_margin_px = 3;
 };
-
-// An orthonormal basis (e1, e2) of the plane orthogonal to the unit vector n (n, e1, e2 right-handed).
-void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d& e2);
 
 class MultiViewConsistency {
  public:

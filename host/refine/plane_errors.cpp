@@ -15,17 +15,6 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-bool inside(const std::vector<Vector2d>& loop, const Vector2d& x) {
-  bool in = false;
-  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-    const Vector2d &a = loop[i], &b = loop[j];
-    if ((a.y() > x.y()) != (b.y() > x.y()) &&
-        x.x() < (b.x() - a.x()) * (x.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
-  }
-  return in;
-}
-
 Vector3d vertex_mean(const Plane& p) {
   Vector3d m = Vector3d::Zero();
   size_t n = 0;
@@ -56,7 +45,8 @@ double boundary_iou(const Plane& pred, const Plane& gt) {
       const Vector2d x(lo.x() + (i + 0.5) * (hi.x() - lo.x()) / n,
                        lo.y() + (j + 0.5) * (hi.y() - lo.y()) / n);
       const auto in = [&](const std::vector<std::vector<Vector2d>>& s) {
-        return std::any_of(s.begin(), s.end(), [&](const auto& l) { return l.size() >= 3 && inside(l, x); });
+        return std::any_of(s.begin(), s.end(),
+                           [&](const auto& l) { return l.size() >= 3 && inside_polygon(l, x); });
       };
       const bool ia = in(a), ib = in(b);
       inter += ia && ib;
