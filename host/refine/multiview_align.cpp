@@ -37,7 +37,7 @@ struct Sums {
 };
 
 Sums accumulate(const std::vector<int>& train, const std::vector<std::vector<int>>& partners,
-                const MultiViewConsistency& mv, const std::vector<std::vector<int32_t>>& ids,
+                const MultiViewConsistency& mv, const std::vector<MultiViewConsistency::ViewIds>& ids,
                 const PlaneParams& p, const std::vector<double>& frame) {
   const size_t P = size_t(p.planes());
   Sums s;
@@ -59,13 +59,20 @@ Sums accumulate(const std::vector<int>& train, const std::vector<std::vector<int
   return s;
 }
 
-// Front ids of views `which`, with the pixels whose ray hits their plane outside its footprint set to -1.
-std::vector<std::vector<int32_t>> masked_ids(vk::Context& ctx, const RefineViews& views,
-                                             const std::vector<int>& which, const PlaneParams& p, float tau,
-                                             const std::vector<PlaneFootprint>* footprints) {
+// Front ids of views `which`, with the pixels whose ray hits their plane outside its footprint set to -1,
+// marked for the term.
+std::vector<MultiViewConsistency::ViewIds> masked_ids(vk::Context& ctx, const RefineViews& views,
+                                                      const std::vector<int>& which, const PlaneParams& p,
+                                                      float tau, const MultiViewConsistency& mv,
+                                                      const std::vector<PlaneFootprint>* footprints) {
   const size_t per = size_t(views.height * views.width);
   auto ids = split_views(front_ids(ctx, views, which, p, tau), which.size(), per);
-  if (!footprints) return ids;
+  const auto marked = [&] {
+    std::vector<MultiViewConsistency::ViewIds> out;
+    for (auto& id : ids) out.push_back(mv.view_ids(std::move(id)));
+    return out;
+  };
+  if (!footprints) return marked();
   for (size_t k = 0; k < which.size(); ++k) {
     const float* K = &views.intrinsics[size_t(4 * which[k])];
     const float* m = &views.poses[size_t(16 * which[k])];
@@ -91,7 +98,7 @@ std::vector<std::vector<int32_t>> masked_ids(vk::Context& ctx, const RefineViews
           id = -1;
       }
   }
-  return ids;
+  return marked();
 }
 
 }  // namespace
@@ -142,7 +149,7 @@ std::vector<std::vector<int>> choose_partners(vk::Context& ctx, const RefineView
                                               const MultiViewConsistency& mv, const MultiViewAlignOptions& o,
                                               const std::vector<PlaneFootprint>* footprints) {
   const size_t n = train.size();
-  const auto id = masked_ids(ctx, views, train, p, o.tau, footprints);
+  const auto id = masked_ids(ctx, views, train, p, o.tau, mv, footprints);
   std::vector<std::vector<int>> out(n);
   for (size_t a = 0; a < n; ++a) {
     std::vector<std::pair<double, int>> score;
@@ -200,7 +207,7 @@ MultiViewAlignResult align_planes_multiview(vk::Context& ctx, const RefineViews&
         frame[9 * i + size_t(j)] = c[i][j], frame[9 * i + 3 + size_t(j)] = da[j],
                       frame[9 * i + 6 + size_t(j)] = db[j];
     }
-    const auto ids = masked_ids(ctx, views, train, p, o.tau, footprints);
+    const auto ids = masked_ids(ctx, views, train, p, o.tau, mv, footprints);
     const Sums now = accumulate(train, partners, mv, ids, p, frame);
     res.loss.push_back(now.loss / double(std::max<int64_t>(1, now.pixels)));
     // The data term as a likelihood: the residual variance is the plane's own mean loss (at least the

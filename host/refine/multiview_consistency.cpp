@@ -59,9 +59,25 @@ MultiViewConsistency::MultiViewConsistency(const RefineViews& views, const Multi
     }
 }
 
+MultiViewConsistency::ViewIds MultiViewConsistency::view_ids(std::vector<int32_t> id) const {
+  ViewIds out;
+  out.interior = interior(id, views_->width, views_->height, options_.edge_margin_px);
+  out.id = std::move(id);
+  return out;
+}
+
 MultiViewConsistency::Term MultiViewConsistency::evaluate(int a, int b, const std::vector<int32_t>& front_id,
                                                           const PlaneParams& p,
                                                           const std::vector<int32_t>* partner_id,
+                                                          const std::vector<double>* frame) const {
+  const ViewIds ia = view_ids(front_id);
+  if (!partner_id) return evaluate(a, b, ia, p, nullptr, frame);
+  const ViewIds ib = view_ids(*partner_id);
+  return evaluate(a, b, ia, p, &ib, frame);
+}
+
+MultiViewConsistency::Term MultiViewConsistency::evaluate(int a, int b, const ViewIds& ia,
+                                                          const PlaneParams& p, const ViewIds* ib,
                                                           const std::vector<double>* frame) const {
   const RefineViews& v = *views_;
   const int64_t H = v.height, W = v.width, P = p.planes();
@@ -81,10 +97,8 @@ MultiViewConsistency::Term MultiViewConsistency::evaluate(int a, int b, const st
   const float* Ia = &blurred_[per * size_t(a)];
   const float* Ib = &blurred_[per * size_t(b)];
   // Only pixels off the planes' edges in both views.
-  const int64_t margin = options_.edge_margin_px;
-  const std::vector<uint8_t> inside_a = interior(front_id, W, H, margin);
-  const std::vector<uint8_t> inside_b =
-      partner_id ? interior(*partner_id, W, H, margin) : std::vector<uint8_t>();
+  const std::vector<int32_t>& front_id = ia.id;
+  const std::vector<uint8_t>& inside_a = ia.interior;
   // First pass: every pixel of a that lands inside b, with b's bilinear colour and its image gradient.
   std::vector<Sample> samples;
   samples.reserve(size_t(H * W));
@@ -110,9 +124,9 @@ MultiViewConsistency::Term MultiViewConsistency::evaluate(int a, int b, const st
       if (u < 0 || w < 0 || u >= double(W - 1) || w >= double(H - 1)) continue;
       const int64_t u0 = int64_t(u), w0 = int64_t(w);
       // Occluded in b (its nearest pixel shows another plane): no evidence about plane i.
-      if (partner_id) {
+      if (ib) {
         const size_t at = size_t(int64_t(w + 0.5) * W + int64_t(u + 0.5));
-        if ((*partner_id)[at] != i || !inside_b[at]) continue;
+        if (ib->id[at] != i || !ib->interior[at]) continue;
       }
       const double fu = u - double(u0), fw = w - double(w0);
       const float* c00 = &Ib[size_t((w0 * W + u0) * 3)];

@@ -55,6 +55,16 @@ class MultiViewConsistency {
                 const std::vector<int32_t>* partner_id = nullptr,
                 const std::vector<double>* frame = nullptr) const;
 
+  // A view's front ids with its pixels off the planes' edges marked, for evaluating it many times (each
+  // evaluate above marks both views again).
+  struct ViewIds {
+    std::vector<int32_t> id;
+    std::vector<uint8_t> interior;  // 1: no other id within edge_margin_px
+  };
+  ViewIds view_ids(std::vector<int32_t> front_id) const;
+  Term evaluate(int a, int b, const ViewIds& ia, const PlaneParams& p, const ViewIds* ib,
+                const std::vector<double>* frame = nullptr) const;
+
   const MultiViewOptions& options() const { return options_; }
 
  private:
