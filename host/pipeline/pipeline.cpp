@@ -10,6 +10,7 @@
 #include "host/decoder/key_selection.h"
 #include "host/decoder/plane_code.h"
 #include "host/fragments/backproject_view.h"
+#include "host/pipeline/photo_consistency.h"
 
 namespace uniplane::pipeline {
 
@@ -75,7 +76,10 @@ std::vector<volume_net::LevelImages> level_images(const FragmentInputs& in, cons
 std::vector<volume_net::LevelImages> backbone_level_images(vk::Recorder& rec, const PipelineModel& model,
                                                            const FragmentInputs& in, nn::Tape* tape) {
   const backbone::FpnOutputs maps = model.backbone().forward(rec, in.images, tape);
-  return level_images(in, maps.coarse, maps.mid, maps.fine);
+  std::vector<volume_net::LevelImages> images = level_images(in, maps.coarse, maps.mid, maps.fine);
+  if (model.config().photo_consistency)
+    add_photo_consistency(in.images.context(), in, model.config().coarse_to_fine.strides, images);
+  return images;
 }
 
 FragmentOutputs run_volume(vk::Context& ctx, const PipelineModel& model, const FragmentInputs& in,

@@ -9,12 +9,14 @@
 namespace uniplane::pipeline {
 
 std::vector<int64_t> level_input_channels(const backbone::MnasFpnConfig& backbone,
-                                          const volume_net::SparseUNetConfig& volume) {
+                                          const volume_net::SparseUNetConfig& volume,
+                                          bool photo_consistency) {
   const auto d = backbone.depths();
   const int64_t maps[3] = {d[4], d[3], d[2]};  // channels of the 1/16, 1/8, 1/4 maps
   std::vector<int64_t> in;
   for (size_t l = 0; l < volume.levels() && l < 3; ++l)
-    in.push_back((l == 0 ? 0 : volume.level_widths(l - 1)[4]) + 2 * maps[l] + 2);
+    in.push_back((l == 0 ? 0 : volume.level_widths(l - 1)[4]) + 2 * maps[l] + 2 +
+                 (photo_consistency ? 6 : 0));
   return in;
 }
 
@@ -28,12 +30,13 @@ void PipelineConfig::validate(const std::string& source) const {
   if (backbone.width % 16 != 0 || backbone.height % 16 != 0)
     throw Error(source + ": the backbone's input size must be a multiple of 16, got " +
                 std::to_string(backbone.width) + "x" + std::to_string(backbone.height));
-  const auto want = level_input_channels(backbone, volume);
+  const auto want = level_input_channels(backbone, volume, photo_consistency);
   if (volume.input_channels != want) {
     std::string w;
     for (int64_t c : want) w += (w.empty() ? "" : ", ") + std::to_string(c);
     throw Error(source + ": the U-Net's input_channels must be [" + w +
-                "] behind this backbone (2·C + 2 at level 0, c4 of the level before + 2·C + 2 after)");
+                "] behind this backbone (2·C + 2 at level 0, c4 of the level before + 2·C + 2 after" +
+                (photo_consistency ? ", + 6 each for photo_consistency)" : ")"));
   }
   decoder.validate(source + " decoder");
   decoder.check_unet(volume, source + " decoder");
@@ -42,10 +45,12 @@ void PipelineConfig::validate(const std::string& source) const {
 nlohmann::json PipelineConfig::to_json() const {
   nlohmann::json f;
   host::to_json(f, fragments);
-  return {{"backbone", backbone.to_json()},
-          {"volume", volume.to_json()},
-          {"decoder", decoder.to_json()},
-          {"fragments", f}};
+  nlohmann::json j = {{"backbone", backbone.to_json()},
+                      {"volume", volume.to_json()},
+                      {"decoder", decoder.to_json()},
+                      {"fragments", f}};
+  if (photo_consistency) j["photo_consistency"] = true;
+  return j;
 }
 
 PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::string& source) {
@@ -66,7 +71,10 @@ PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::str
       c.volume = volume_net::SparseUNetConfig::from_json(value, source + " volume");
     else if (key == "decoder")
       c.decoder = decoder::PlaneDecoderConfig::from_json(value, source + " decoder");
-    else if (key == "training")
+    else if (key == "photo_consistency") {
+      if (!value.is_boolean()) throw Error(source + ": \"photo_consistency\" must be true or false");
+      c.photo_consistency = value.get<bool>();
+    } else if (key == "training")
       continue;  // provenance of trained weights (train config, data, command): read by people, not here
     else if (key == "fragments")
       try {
@@ -77,8 +85,11 @@ PipelineConfig PipelineConfig::from_json(const nlohmann::json& j, const std::str
       }
     else
       throw Error(source + ": unknown field \"" + key +
-                  "\" (preset, backbone, volume, decoder, fragments, training)");
+                  "\" (preset, backbone, volume, decoder, fragments, photo_consistency, training)");
   }
+  // Level inputs the config does not spell out follow from the backbone (as the presets derive them).
+  if (!(j.contains("volume") && j.at("volume").is_object() && j.at("volume").contains("input_channels")))
+    c.volume.input_channels = level_input_channels(c.backbone, c.volume, c.photo_consistency);
   c.validate(source);
   return c;
 }

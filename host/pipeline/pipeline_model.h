@@ -30,11 +30,17 @@ struct PipelineConfig {
   // Keyframes and fragment volumes the network was trained on (volume size, voxel edge, views per fragment):
   // inference cuts videos the same way unless told otherwise.
   host::FragmentConfig fragments;
+  // Each level input also carries the mean and std over the views of the raw, gain-normalised colours
+  // (host/pipeline/photo_consistency.h): 6 more input channels per level. JSON "photo_consistency",
+  // written only when true (configs without it, such as older checkpoints', read as false).
+  bool photo_consistency = false;
 
-  // The U-Net's level inputs follow from the backbone (2·C + 2 at level 0, c4(l−1) + 2·C + 2 after);
+  // The U-Net's level inputs follow from the backbone (2·C + 2 at level 0, c4(l−1) + 2·C + 2 after,
+  // + 6 each with photo_consistency);
   // throws Error when volume.input_channels disagree, or the levels and strides do not match.
   void validate(const std::string& source) const;
-  // {"backbone": {...}, "volume": {...}, "decoder": {...}, "fragments": {...}}; the coarse-to-fine options
+  // {"backbone": {...}, "volume": {...}, "decoder": {...}, "fragments": {...}[, "photo_consistency": true]};
+  // the coarse-to-fine options
   // are the defaults; a missing "fragments" is FragmentConfig's defaults. An optional "preset": NAME starts
   // from that preset: backbone / volume / decoder then replace its sections whole, "fragments" changes only
   // the fields it names.
@@ -53,7 +59,8 @@ struct PipelineConfig {
 
 // The level-input channels the U-Net needs behind this backbone (see PipelineConfig::validate).
 std::vector<int64_t> level_input_channels(const backbone::MnasFpnConfig& backbone,
-                                          const volume_net::SparseUNetConfig& volume);
+                                          const volume_net::SparseUNetConfig& volume,
+                                          bool photo_consistency = false);
 
 class PipelineModel : public nn::Module {
  public:

@@ -1,11 +1,13 @@
 #include "host/volume_net/coarse_to_fine.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <string>
 
 #include "engine/nn/functional_backproject.h"
 #include "engine/nn/functional_rows.h"
+#include "engine/nn/functional_sparse.h"
 #include "engine/nn/functional_volume.h"
 #include "engine/nn/rng.h"
 #include "engine/ops/level_input.h"
@@ -89,6 +91,16 @@ std::vector<CoarseToFineLevel> run_coarse_to_fine(vk::Context& ctx, const ops::F
       level.backprojected =
           nn::backproject(rec, tape, sample_grid, level.voxels, images[l].features, images[l].views, bopt);
       level.input = nn::level_input(rec, tape, parent, level.backprojected);
+      if (im.colour.defined()) {
+        // The colours' cameras map to their own pixel centres, so the image's border is half a pixel out.
+        ops::BackprojectOptions copt;
+        copt.valid_box =
+            std::array<double, 4>{-0.5, -0.5, double(im.colour.dim(2)) - 0.5, double(im.colour.dim(1)) - 0.5};
+        const ops::BackprojectResult c =
+            ops::backproject(rec, sample_grid, level.voxels, im.colour, im.colour_views, copt);
+        level.input =
+            nn::concat_columns(rec, tape, level.input, nn::concat_columns(rec, nullptr, c.mean, c.std));
+      }
       rec.submit_and_wait();
     }
     Tensor mask;

@@ -39,6 +39,12 @@ struct LevelImages {
   std::vector<ops::BackprojectView> views;
   int image_width = 0;
   int image_height = 0;
+  // Optional photo-consistency input (host/pipeline/photo_consistency.h): (V, h, w, 3) colour images
+  // with their own cameras. When defined, the level input gets 6 more columns, the mean and std over
+  // the views of these colours at each voxel, [level_input | colour mean | colour std]; no gradient
+  // flows into them.
+  Tensor colour;
+  std::vector<ops::BackprojectView> colour_views;
 };
 
 struct CoarseToFineOptions {

@@ -9,7 +9,9 @@
 //   "input_channels": per level, the channels of the level input (engine/ops/level_input.h: [parent
 //                     features | mean | std | count | depth]). Default [162, 178, 98]: the `small` /
 //                     `paper` backbone's 80 / 40 / 24 channels at 1/16, 1/8, 1/4 give 2·80 + 2 at level 0
-//                     and c4(previous level) + 2·C + 2 after it (96 + 82, 48 + 50).
+//                     and c4(previous level) + 2·C + 2 after it (96 + 82, 48 + 50); 6 more per level with
+//                     the pipeline's photo-consistency input (host/pipeline/photo_consistency.h). A
+//                     pipeline config that leaves it out gets the channels its backbone implies.
 //   "norm_groups":    groups of the group norm after every convolution and point transform; must divide
 //                     every level width. Default 8. Group norm rather than PlanarRecon's batch norm: a
 //                     training batch is one fragment, so batch statistics would be one fragment's and would
