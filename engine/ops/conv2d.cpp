@@ -18,6 +18,7 @@ constexpr VkFormat kScalar = VK_FORMAT_R32_SFLOAT;
 constexpr uint32_t kRowsPerChunk = 256;  // direct_dw: fixed, so the weight gradient's summation order is too
 constexpr int64_t kChunkRowAlign = 64;   // im2col chunks start at multiples of 64 output pixels
 constexpr uint32_t kPackTexels = 4;      // im2col_pack: packed texels per invocation, where k4 allows
+constexpr uint32_t kDepthwiseOx = 4;      // depthwise(_dx): pixels along x per invocation
 
 // Matches shaders/conv2d/conv_push.glsl (the geometry goes in specialization constants 10-20).
 struct ConvPush {
@@ -173,6 +174,18 @@ void implicit_gemm_dx(vk::Recorder& rec, const Tensor& dz2, const Tensor& weight
                 o, dx.tensor.reshape({g.n * g.h * g.w, g.cin}));
 }
 
+// The depthwise weight (C x k x k) tap-major, k x k x C (shaders/conv2d/depthwise_taps.comp).
+Tensor depthwise_taps(vk::Recorder& rec, const Tensor& weight, const Geometry& g, const Conv2dParams& p) {
+  vk::Context& ctx = weight.context();
+  const Tensor wt = Tensor::empty(ctx, {g.k, g.k, g.cout}, DType::f32, "conv2d.depthwise_taps");
+  ConvPush c = push_for(g);
+  c.total = uint32_t(wt.numel());
+  rec.dispatch(conv_pipeline(ctx, "conv2d/depthwise_taps", g, p, vk::SpecConstants()),
+               {weight.arg(kScalar), wt.arg()}, c, grid_1d(c.total),
+               {"conv2d_depthwise_taps", shape_string(weight.shape()), 0.0, 8.0 * double(wt.numel())});
+  return wt;
+}
+
 // Backward of the depthwise scheme: dx by the gather depthwise_dx, dW by per-output-row partials
 // (depthwise_dw) summed in row order by linear/column_sum.
 void depthwise_backward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, const Geometry& g,
@@ -186,12 +199,16 @@ void depthwise_backward(vk::Recorder& rec, const Tensor& x, const Tensor& weight
   require_texels(ctx, weight, 1, op);
   const double macs = double(g.pixels()) * double(g.cout) * double(g.k * g.k);
   if (grads.dx.tensor.defined()) {
+    // Pixels per invocation: a multiple of the stride (depthwise_dx.comp).
+    const uint32_t ox = kDepthwiseOx % uint32_t(p.stride) == 0 ? kDepthwiseOx : uint32_t(p.stride);
     ConvPush c = push_for(g);
-    c.total = uint32_t(x.numel() / width);
+    c.total = uint32_t(g.n * g.h * div_up(uint32_t(g.w), ox) * (g.cin / width));
     c.accumulate = grads.dx.accumulate ? 1u : 0u;
     const Tensor& dx = grads.dx.tensor;
-    rec.dispatch(conv_pipeline(ctx, "conv2d/depthwise_dx", g, p, vk::SpecConstants().set(1, width)),
-                 {dz2.arg(fmt), weight.arg(kScalar), dx.arg(), dx.arg()}, c, grid_1d(c.total),
+    const Tensor wt = depthwise_taps(rec, weight, g, p);
+    require_texels(ctx, wt, width, op);
+    rec.dispatch(conv_pipeline(ctx, "conv2d/depthwise_dx", g, p, vk::SpecConstants().set(1, width).set(2, ox)),
+                 {dz2.arg(fmt), wt.arg(fmt), dx.arg(), dx.arg()}, c, grid_1d(c.total),
                  {"conv2d_backward_dx depthwise", geometry_string(g, p), 2.0 * macs,
                   4.0 * double(dz2.numel() + weight.numel() + 2 * x.numel())});
   }
@@ -204,12 +221,12 @@ void depthwise_backward(vk::Recorder& rec, const Tensor& x, const Tensor& weight
   const Tensor partials = direct ? grads.dweight.tensor
                                  : Tensor::empty(ctx, {rows, int64_t(nw)}, DType::f32, "conv2d.dw.partials");
   ConvPush c = push_for(g);
-  c.total = nw / width;
+  c.total = uint32_t(g.k) * uint32_t(g.cout) / width;  // one invocation per (row of taps, channel block)
   c.accumulate = direct && grads.dweight.accumulate ? 1u : 0u;
   rec.dispatch(conv_pipeline(ctx, "conv2d/depthwise_dw", g, p, vk::SpecConstants().set(1, width)),
                {dz2.arg(fmt), x.arg(fmt), partials.arg()}, c, {div_up(c.total, kLocal1D), uint32_t(rows), 1},
                {"conv2d_backward_dw depthwise", geometry_string(g, p), 2.0 * macs,
-                4.0 * double(dz2.numel() * g.k * g.k + partials.numel())});
+                4.0 * double(dz2.numel() * g.k + partials.numel())});
   if (direct) return;
   struct {
     uint32_t chunks, cols, accumulate;
@@ -295,7 +312,8 @@ void conv2d_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, co
   require_texels(ctx, x, width, op);
   require_texels(ctx, weight, 1, op);
   ConvPush c = push_for(g);
-  c.total = uint32_t(y.numel() / width);
+  c.total = depthwise ? uint32_t(g.n * g.ho * div_up(uint32_t(g.wo), kDepthwiseOx) * (g.cout / width))
+                      : uint32_t(y.numel() / width);
   const VkFormat fmt = width == 4 ? kVec4 : kScalar;
   const Tensor& b = bias.defined() ? bias : weight;
   const double flops = 2.0 * double(y.numel()) * double(kdim) + (bias.defined() ? double(y.numel()) : 0.0);
@@ -304,9 +322,14 @@ void conv2d_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, co
   if (depthwise) {
     const auto& pl = conv_pipeline(
         ctx, "conv2d/depthwise", g, p,
-        vk::SpecConstants().set(1, width).set(2, uint32_t(p.activation)).set_bool(3, bias.defined()));
-    rec.dispatch(pl, {x.arg(fmt), weight.arg(kScalar), b.arg(kScalar), y.arg(), y.arg()}, c, grid_1d(c.total),
-                 stats);
+        vk::SpecConstants()
+            .set(1, width)
+            .set(2, uint32_t(p.activation))
+            .set_bool(3, bias.defined())
+            .set(4, kDepthwiseOx));
+    const Tensor wt = depthwise_taps(rec, weight, g, p);
+    require_texels(ctx, wt, width, op);
+    rec.dispatch(pl, {x.arg(fmt), wt.arg(fmt), b.arg(kScalar), y.arg(), y.arg()}, c, grid_1d(c.total), stats);
   } else {
     const auto& pl =
         conv_pipeline(ctx, "conv2d/direct", g, p,
