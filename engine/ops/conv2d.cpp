@@ -18,7 +18,7 @@ constexpr VkFormat kScalar = VK_FORMAT_R32_SFLOAT;
 constexpr uint32_t kRowsPerChunk = 256;  // direct_dw: fixed, so the weight gradient's summation order is too
 constexpr int64_t kChunkRowAlign = 64;   // im2col chunks start at multiples of 64 output pixels
 constexpr uint32_t kPackTexels = 4;      // im2col_pack: packed texels per invocation, where k4 allows
-constexpr uint32_t kDepthwiseOx = 4;      // depthwise(_dx): pixels along x per invocation
+constexpr uint32_t kDepthwiseOx = 4;     // depthwise(_dx): pixels along x per invocation
 
 // Matches shaders/conv2d/conv_push.glsl (the geometry goes in specialization constants 10-20).
 struct ConvPush {
@@ -207,10 +207,11 @@ void depthwise_backward(vk::Recorder& rec, const Tensor& x, const Tensor& weight
     const Tensor& dx = grads.dx.tensor;
     const Tensor wt = depthwise_taps(rec, weight, g, p);
     require_texels(ctx, wt, width, op);
-    rec.dispatch(conv_pipeline(ctx, "conv2d/depthwise_dx", g, p, vk::SpecConstants().set(1, width).set(2, ox)),
-                 {dz2.arg(fmt), wt.arg(fmt), dx.arg(), dx.arg()}, c, grid_1d(c.total),
-                 {"conv2d_backward_dx depthwise", geometry_string(g, p), 2.0 * macs,
-                  4.0 * double(dz2.numel() + weight.numel() + 2 * x.numel())});
+    rec.dispatch(
+        conv_pipeline(ctx, "conv2d/depthwise_dx", g, p, vk::SpecConstants().set(1, width).set(2, ox)),
+        {dz2.arg(fmt), wt.arg(fmt), dx.arg(), dx.arg()}, c, grid_1d(c.total),
+        {"conv2d_backward_dx depthwise", geometry_string(g, p), 2.0 * macs,
+         4.0 * double(dz2.numel() + weight.numel() + 2 * x.numel())});
   }
   if (!grads.dweight.tensor.defined()) return;
   const int64_t rows = g.n * g.ho;  // one partial per output row
@@ -320,13 +321,12 @@ void conv2d_forward(vk::Recorder& rec, const Tensor& x, const Tensor& weight, co
   const double bytes = 4.0 * double(x.numel() + weight.numel() + y.numel());
   const vk::OpStats stats{op + " " + scheme, geometry_string(g, p), flops, bytes};
   if (depthwise) {
-    const auto& pl = conv_pipeline(
-        ctx, "conv2d/depthwise", g, p,
-        vk::SpecConstants()
-            .set(1, width)
-            .set(2, uint32_t(p.activation))
-            .set_bool(3, bias.defined())
-            .set(4, kDepthwiseOx));
+    const auto& pl = conv_pipeline(ctx, "conv2d/depthwise", g, p,
+                                   vk::SpecConstants()
+                                       .set(1, width)
+                                       .set(2, uint32_t(p.activation))
+                                       .set_bool(3, bias.defined())
+                                       .set(4, kDepthwiseOx));
     const Tensor wt = depthwise_taps(rec, weight, g, p);
     require_texels(ctx, wt, width, op);
     rec.dispatch(pl, {x.arg(fmt), wt.arg(fmt), b.arg(kScalar), y.arg(), y.arg()}, c, grid_1d(c.total), stats);
