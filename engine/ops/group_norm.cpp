@@ -192,9 +192,18 @@ void group_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
   Tensor coef = Tensor::empty(ctx, {int64_t(d.groups), 2}, DType::f32, "group_norm.coef");
   const double n = double(d.rows) * d.channels;
   Push push{d.rows, d.channels, d.groups, d.chunks, 0.0f, params && grads.dgamma.accumulate ? 1u : 0u};
-  rec.dispatch(ctx.pipelines().get("group_norm/grad_partial", vk::SpecConstants().set(0, kWG).set(1, kChunk)),
-               {x.arg(), dy.arg(), stats.arg(), part.arg()}, push, {div_up(d.channels, kWG), d.chunks, 1},
-               {"group_norm_grad_partial", shape_string(x.shape()), 5 * n, 8 * n});
+  constexpr VkFormat kVec4 = VK_FORMAT_R32G32B32A32_SFLOAT;
+  if (texel_layout(ctx, d, {&x, &dy}).vec4)
+    rec.dispatch(ctx.pipelines().get("group_norm/grad_partial_vec4",
+                                     vk::SpecConstants().set(0, kLocal1D).set(1, kChunk)),
+                 {x.arg(kVec4), dy.arg(kVec4), stats.arg(), part.arg()}, push,
+                 grid_1d(uint64_t(d.channels / 4) * d.chunks),
+                 {"group_norm_grad_partial", shape_string(x.shape()), 5 * n, 8 * n});
+  else
+    rec.dispatch(
+        ctx.pipelines().get("group_norm/grad_partial", vk::SpecConstants().set(0, kWG).set(1, kChunk)),
+        {x.arg(), dy.arg(), stats.arg(), part.arg()}, push, {div_up(d.channels, kWG), d.chunks, 1},
+        {"group_norm_grad_partial", shape_string(x.shape()), 5 * n, 8 * n});
   const Tensor& dg = params ? grads.dgamma.tensor : coef;
   const Tensor& dbt = params ? grads.dbeta.tensor : coef;
   rec.dispatch(
@@ -204,10 +213,20 @@ void group_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
        8.0 * d.chunks * d.channels});
   if (!grads.dx.tensor.defined()) return;
   push.accumulate = grads.dx.accumulate ? 1u : 0u;
-  rec.dispatch(ctx.pipelines().get("group_norm/backward_apply", vk::SpecConstants().set(0, kLocal1D)),
-               {x.arg(), dy.arg(), stats.arg(), gamma.arg(), coef.arg(), grads.dx.tensor.arg()}, push,
-               grid_1d(uint64_t(n)),
-               {op, shape_string(x.shape()), 8 * n, (grads.dx.accumulate ? 16 : 12) * n});
+  const Tensor& dx = grads.dx.tensor;
+  const vk::OpStats stats_dx{op, shape_string(x.shape()), 8 * n, (grads.dx.accumulate ? 16 : 12) * n};
+  if (texel_layout(ctx, d, {&x, &dy, &dx}).vec4)
+    rec.dispatch(ctx.pipelines().get("group_norm/backward_apply_vec4", vk::SpecConstants()
+                                                                           .set(0, kLocal1D)
+                                                                           .set(1, kApplyRows)
+                                                                           .set_bool(2, grads.dx.accumulate)),
+                 {x.arg(kVec4), dy.arg(kVec4), stats.arg(), gamma.arg(), coef.arg(),
+                  (grads.dx.accumulate ? dx : x).arg(kVec4), dx.arg(kVec4)},
+                 push, grid_1d(uint64_t(d.channels / 4) * div_up(d.rows, kApplyRows)), stats_dx);
+  else
+    rec.dispatch(ctx.pipelines().get("group_norm/backward_apply", vk::SpecConstants().set(0, kLocal1D)),
+                 {x.arg(), dy.arg(), stats.arg(), gamma.arg(), coef.arg(), dx.arg()}, push,
+                 grid_1d(uint64_t(n)), stats_dx);
 }
 
 }  // namespace uniplane::ops
