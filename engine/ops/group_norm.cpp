@@ -216,13 +216,13 @@ void group_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
   const Tensor& dx = grads.dx.tensor;
   const vk::OpStats stats_dx{op, shape_string(x.shape()), 8 * n, (grads.dx.accumulate ? 16 : 12) * n};
   if (texel_layout(ctx, d, {&x, &dy, &dx}).vec4)
-    rec.dispatch(ctx.pipelines().get("group_norm/backward_apply_vec4", vk::SpecConstants()
-                                                                           .set(0, kLocal1D)
-                                                                           .set(1, kApplyRows)
-                                                                           .set_bool(2, grads.dx.accumulate)),
-                 {x.arg(kVec4), dy.arg(kVec4), stats.arg(), gamma.arg(), coef.arg(),
-                  (grads.dx.accumulate ? dx : x).arg(kVec4), dx.arg(kVec4)},
-                 push, grid_1d(uint64_t(d.channels / 4) * div_up(d.rows, kApplyRows)), stats_dx);
+    rec.dispatch(
+        ctx.pipelines().get(
+            "group_norm/backward_apply_vec4",
+            vk::SpecConstants().set(0, kLocal1D).set(1, kApplyRows).set_bool(2, grads.dx.accumulate)),
+        {x.arg(kVec4), dy.arg(kVec4), stats.arg(), gamma.arg(), coef.arg(),
+         (grads.dx.accumulate ? dx : x).arg(kVec4), dx.arg(kVec4)},
+        push, grid_1d(uint64_t(d.channels / 4) * div_up(d.rows, kApplyRows)), stats_dx);
   else
     rec.dispatch(ctx.pipelines().get("group_norm/backward_apply", vk::SpecConstants().set(0, kLocal1D)),
                  {x.arg(), dy.arg(), stats.arg(), gamma.arg(), coef.arg(), dx.arg()}, push,
