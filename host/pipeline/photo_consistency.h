@@ -26,7 +26,8 @@ std::vector<float> photo_consistency_colours(const std::vector<float>& images, i
                                              int width, int factor);
 
 // Sets colour and colour_views of each level of `levels` (strides[l] its shrink factor) from the
-// fragment's images and cameras.
+// fragment's images and cameras. Reads in.images back to the host, so they must hold their values (no
+// device writes to them still pending); the colours are computed there, a few hundred thousand floats.
 void add_photo_consistency(vk::Context& ctx, const FragmentInputs& in, const std::vector<int>& strides,
                            std::vector<volume_net::LevelImages>& levels);
 
