@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/util/error.h"
+#include "host/planes/polygon_triangulation.h"
 #include "host/util/atomic_file.h"
 
 namespace uniplane::host {
@@ -24,17 +25,6 @@ struct CameraPlane {
   std::vector<std::vector<Eigen::Vector2d>> loops;
   Eigen::Vector2d lo, hi;  // bounds of the loops
 };
-
-bool inside(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& p) {
-  bool in = false;
-  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-    const Eigen::Vector2d &a = loop[i], &b = loop[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
-  }
-  return in;
-}
 
 CameraPlane camera_plane(const Plane& p, const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw) {
   CameraPlane c;
@@ -93,7 +83,7 @@ PlaneOverlay overlay_planes(const cv::Mat& rgb, const PlaneSet& set, const Eigen
         const Eigen::Vector2d p2(q.dot(c.u), q.dot(c.v));
         if ((p2.array() < c.lo.array()).any() || (p2.array() > c.hi.array()).any()) continue;
         bool hit = false;
-        for (const auto& loop : c.loops) hit = hit || inside(loop, p2);
+        for (const auto& loop : c.loops) hit = hit || inside_polygon(loop, p2);
         if (hit) nearest = s, ids[size_t(y) * size_t(w) + size_t(x)] = c.id;
       }
     }
