@@ -20,7 +20,6 @@ constexpr uint32_t kRowsPerInvocation = 16;  // apply and dx: one channel group 
 struct Dims {
   uint32_t m, c;
   bool vec4() const { return c % 4 == 0; }
-  uint32_t width() const { return vec4() ? 4 : 1; }  // channels per invocation
 };
 
 Dims dims_of(const Tensor& x, const std::string& op) {
@@ -43,11 +42,35 @@ const vk::Pipeline& pipeline(vk::Context& ctx, const char* shader, vk::SpecConst
   return ctx.pipelines().get(shader, spec.set(0, kLocal1D));
 }
 
-// The row passes come as a vec4 shader (C % 4 == 0) and a scalar one (any C).
-const vk::Pipeline& row_pipeline(vk::Context& ctx, const char* pass, Dims d, Activation act,
+constexpr VkFormat kVec4 = VK_FORMAT_R32G32B32A32_SFLOAT;
+
+// The row passes come as an rgba32f texel-buffer shader (C % 4 == 0, every M x C operand's view aligned
+// for a texel buffer and within the device's texel limit) and a scalar storage-buffer one (any C or view).
+enum class BnKernel { vec4, scalar };
+
+BnKernel bn_kernel(vk::Context& ctx, Dims d, std::initializer_list<const Tensor*> ts) {
+  if (!d.vec4()) return BnKernel::scalar;
+  const uint64_t align = std::max<uint64_t>(ctx.caps().min_texel_buffer_offset_alignment, 16);
+  bool texel = uint64_t(d.m) * d.c / 4 <= ctx.caps().max_texel_buffer_elements;
+  for (const Tensor* t : ts) texel = texel && t->offset() % align == 0;
+  return texel ? BnKernel::vec4 : BnKernel::scalar;
+}
+
+// Channel groups per row: C / 4 for the vec4 kernels, C for the scalar ones.
+uint32_t group_count(Dims d, BnKernel kind) {
+  return kind == BnKernel::vec4 ? d.c / 4 : d.c;
+}
+
+const vk::Pipeline& row_pipeline(vk::Context& ctx, const char* pass, BnKernel kind, Activation act,
                                  vk::SpecConstants spec = {}) {
-  const std::string name = std::string("norm/batch_") + pass + (d.vec4() ? "_vec4" : "_scalar");
-  return ctx.pipelines().get(name, spec.set(0, kLocal1D).set(1, uint32_t(act)));
+  return ctx.pipelines().get(
+      std::string("norm/batch_") + pass + (kind == BnKernel::vec4 ? "_vec4" : "_scalar"),
+      spec.set(0, kLocal1D).set(1, uint32_t(act)));
+}
+
+// An M x C operand: an rgba32f texel view for the vec4 kernels, the plain buffer otherwise.
+vk::Arg row_arg(const Tensor& t, BnKernel kind) {
+  return kind == BnKernel::vec4 ? t.arg(kVec4) : t.arg();
 }
 
 // Rows per chunk of the statistics pass: at least kMinRowsPerChunk, more where the finalisation's two
@@ -78,14 +101,15 @@ Tensor chunk_stats(vk::Recorder& rec, uint32_t mode, const Tensor& x, const Tens
                    const std::string& op) {
   vk::Context& ctx = x.context();
   const Tensor part = Tensor::empty(ctx, {int64_t(k.count), 2 * int64_t(d.c)}, DType::f32, op + ".partials");
+  const Tensor& bound = mode == 0 ? x : dy;  // inputs the forward does not read are bound, unused
+  const BnKernel kind = bn_kernel(ctx, d, {&x, &bound});
   struct {
     uint32_t m, cv, chunks, rows;
-  } push{d.m, d.c / d.width(), k.count, k.rows};
+  } push{d.m, group_count(d, kind), k.count, k.rows};
   const double n = double(d.m) * d.c;
-  const Tensor& bound = mode == 0 ? x : dy;  // inputs the forward does not read are bound, unused
   rec.dispatch(
-      row_pipeline(ctx, "stats", d, mode == 0 ? Activation::none : act, vk::SpecConstants().set(2, mode)),
-      {x.arg(), bound.arg(), (mode == 0 ? x : stats).arg(), (mode == 0 ? x : gamma).arg(),
+      row_pipeline(ctx, "stats", kind, mode == 0 ? Activation::none : act, vk::SpecConstants().set(2, mode)),
+      {row_arg(x, kind), row_arg(bound, kind), (mode == 0 ? x : stats).arg(), (mode == 0 ? x : gamma).arg(),
        (mode == 0 ? x : beta).arg(), part.arg()},
       push, grid_1d(uint64_t(k.count) * push.cv),
       {op + " chunk_stats", shape_string(x.shape()), (mode == 0 ? 4.0 : 6.0) * n,
@@ -95,12 +119,13 @@ Tensor chunk_stats(vk::Recorder& rec, uint32_t mode, const Tensor& x, const Tens
 
 void apply(vk::Recorder& rec, const Tensor& x, const Tensor& stats, const Tensor& gamma, const Tensor& beta,
            Dims d, Activation act, const Tensor& y, const std::string& op) {
+  const BnKernel kind = bn_kernel(x.context(), d, {&x, &y});
   struct {
     uint32_t m, cv, blocks;
-  } push{d.m, d.c / d.width(), div_up(d.m, kRowsPerInvocation)};
+  } push{d.m, group_count(d, kind), div_up(d.m, kRowsPerInvocation)};
   const double n = double(d.m) * d.c;
-  rec.dispatch(row_pipeline(x.context(), "apply", d, act, vk::SpecConstants().set(2, kRowsPerInvocation)),
-               {x.arg(), stats.arg(), gamma.arg(), beta.arg(), y.arg()}, push,
+  rec.dispatch(row_pipeline(x.context(), "apply", kind, act, vk::SpecConstants().set(2, kRowsPerInvocation)),
+               {row_arg(x, kind), stats.arg(), gamma.arg(), beta.arg(), row_arg(y, kind)}, push,
                grid_1d(uint64_t(push.blocks) * push.cv),
                {op + " apply", shape_string(x.shape()), (act == Activation::none ? 3.0 : 4.0) * n, 8.0 * n});
 }
@@ -208,13 +233,18 @@ void batch_norm_backward(vk::Recorder& rec, const Tensor& x, const Tensor& gamma
       grid_1d(d.c),
       {op + " finalize", std::to_string(d.c), 2.0 * k.count * d.c, 8.0 * k.count * d.c + 24.0 * d.c});
   if (!g.dx.tensor.defined()) return;
+  const Tensor& dx = g.dx.tensor;
+  const BnKernel kind = bn_kernel(ctx, d, {&x, &dy, &dx});
   struct {
     uint32_t m, cv, blocks, accumulate;
-  } dx_push{d.m, d.c / d.width(), div_up(d.m, kRowsPerInvocation), g.dx.accumulate ? 1u : 0u};
-  const Tensor& dx = g.dx.tensor;
+  } dx_push{d.m, group_count(d, kind), div_up(d.m, kRowsPerInvocation), g.dx.accumulate ? 1u : 0u};
   const double n = double(d.m) * d.c;
-  rec.dispatch(row_pipeline(ctx, "dx", d, act, vk::SpecConstants().set(2, kRowsPerInvocation)),
-               {x.arg(), dy.arg(), stats.arg(), sums.arg(), gamma.arg(), beta.arg(), dx.arg()}, dx_push,
+  std::vector<vk::Arg> args{row_arg(x, kind), row_arg(dy, kind), stats.arg(),      sums.arg(),
+                            gamma.arg(),      beta.arg(),        row_arg(dx, kind)};
+  if (kind == BnKernel::vec4) args.push_back((g.dx.accumulate ? dx : x).arg(kVec4));
+  vk::SpecConstants spec = vk::SpecConstants().set(2, kRowsPerInvocation);
+  if (kind == BnKernel::vec4) spec.set_bool(3, g.dx.accumulate);
+  rec.dispatch(row_pipeline(ctx, "dx", kind, act, spec), args, dx_push,
                grid_1d(uint64_t(dx_push.blocks) * dx_push.cv),
                {op + " dx", shape_string(x.shape()), (act == Activation::none ? 9.0 : 12.0) * n,
                 4.0 * n * (g.dx.accumulate ? 4 : 3)});

@@ -24,7 +24,9 @@
 // derivative at its recomputed input, so no separate activation pass or tensor exists. A training step
 // is three dispatches forward (chunk statistics, finalise, apply) and three backward (chunk sums of dh and
 // dh (x - mean), finalise with dgamma / dbeta, dx); the row passes read four channels per invocation
-// when C % 4 == 0.
+// as rgba32f texels when C % 4 == 0 and every M x C operand's view is aligned for a texel buffer (a
+// row range of such a tensor always is on lavapipe), else one channel per invocation from storage
+// buffers.
 #pragma once
 
 #include <vector>

@@ -11,8 +11,17 @@
 #include "bn_common.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 2) const uint MODE = 0;
+#ifdef BN_VEC4
+layout(binding = 0) uniform samplerBuffer x_texels;
+layout(binding = 1) uniform samplerBuffer dy_texels;  // MODE 1
+#define BN_LOAD_X(e) texelFetch(x_texels, int(e))
+#define BN_LOAD_DY(e) texelFetch(dy_texels, int(e))
+#else
 layout(std430, binding = 0) readonly buffer X { BN_T x[]; };
-layout(std430, binding = 1) readonly buffer DY { BN_T dy[]; };        // MODE 1
+layout(std430, binding = 1) readonly buffer DY { BN_T dy[]; };  // MODE 1
+#define BN_LOAD_X(e) x[e]
+#define BN_LOAD_DY(e) dy[e]
+#endif
 layout(std430, binding = 2) readonly buffer Stats { BN_T stats[]; };  // MODE 1: mean, rstd
 layout(std430, binding = 3) readonly buffer G { BN_T gamma[]; };      // MODE 1 with ACT
 layout(std430, binding = 4) readonly buffer B { BN_T beta[]; };       // MODE 1 with ACT
@@ -30,9 +39,9 @@ void main() {
   if (MODE == 0u) {
     // Sums of x - shift with the chunk's first row as the shift: one read of the chunk, and no
     // cancellation beyond (shift - mean)^2 / var, a sample's distance from the chunk's mean.
-    BN_T shift = x[r0 * p.cv + g];
+    BN_T shift = BN_LOAD_X(r0 * p.cv + g);
     for (uint r = r0; r < r1; ++r) {
-      BN_T d = x[r * p.cv + g] - shift;
+      BN_T d = BN_LOAD_X(r * p.cv + g) - shift;
       a += d;
       b += d * d;
     }
@@ -44,8 +53,8 @@ void main() {
     BN_T ga = ACT != ACT_NONE ? gamma[g] : BN_T(0.0), be = ACT != ACT_NONE ? beta[g] : BN_T(0.0);
     for (uint r = r0; r < r1; ++r) {
       uint e = r * p.cv + g;
-      BN_T xm = x[e] - mean;
-      BN_T d = dy[e];
+      BN_T xm = BN_LOAD_X(e) - mean;
+      BN_T d = BN_LOAD_DY(e);
       if (ACT != ACT_NONE) d *= bn_act_grad(ga * (xm * rstd) + be);
       a += d;
       b += d * xm;

@@ -1,5 +1,5 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Batch-norm chunk statistics, four channels per invocation (C % 4 == 0): batch_stats.glsl.
+// Batch-norm chunk statistics, four channels per invocation (C % 4 == 0, aligned views): batch_stats.glsl.
 #define BN_VEC4 1
 #include "batch_stats.glsl"

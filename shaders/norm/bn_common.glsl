@@ -1,5 +1,6 @@
-// Shared by the batch-norm row passes: BN_T is float (any C) or vec4 (C % 4 == 0, four channels per
-// invocation; buffers are read as vec4 arrays, so rows and the 2C stats stay vec4-aligned). ACT is the
+// Shared by the batch-norm row passes: BN_T is float (any C; storage buffers) or vec4 (BN_VEC4: C % 4 ==
+// 0, four channels per invocation, the M x C operands as rgba32f texel buffers, which CPU devices read and
+// write faster than storage buffers; the per-channel vectors stay vec4 storage buffers). ACT is the
 // activation fused after the normalisation (activation.glsl codes), applied per component.
 #ifndef UNIPLANE_BN_COMMON_GLSL
 #define UNIPLANE_BN_COMMON_GLSL

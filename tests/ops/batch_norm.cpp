@@ -1,6 +1,7 @@
 // Batch norm (engine/ops/batch_norm.h; its tape wrapper nn::batch_norm) in the op harness, plain and with
-// the fused activation y = act(bn(x)) (relu, relu6), on odd C (scalar shaders) and C % 4 == 0 (vec4
-// shaders), rows below, at and across the statistics' 64-row chunks, and one row:
+// the fused activation y = act(bn(x)) (relu, relu6), on odd C (scalar storage-buffer shaders) and C % 4
+// == 0 (vec4 shaders on rgba32f texels; the scalar fallback they take for views a texel buffer cannot
+// bind is the odd-C shader), rows below, at and across the statistics' 64-row chunks, and one row:
 //  - the training forward: y, the stats (mean, rstd), the running mean and (unbiased) variance updated
 //    with momentum 0.3, and num_batches_tracked + 1; x in [1, 5] (mean 3, half-range 2) so a one-pass
 //    E[x^2] - E[x]^2 variance would lose digits; the eval forward with the running statistics;
