@@ -19,21 +19,21 @@ namespace fs = std::filesystem;
 using test::run_cli;
 using test::shell_quoted;
 
-std::string fill_source() {
-  std::ifstream in(fs::path(__FILE__).parent_path().parent_path() / "shaders/basic/fill.comp");
+std::string identity_source() {
+  std::ifstream in(fs::path(__FILE__).parent_path().parent_path() / "shaders/kernel_map/identity.comp");
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-// DIR/basic/fill.comp = fill.comp with `from` replaced by `to`.
-void write_fill(const std::string& dir, const std::string& from, const std::string& to) {
-  std::string text = fill_source();
+// DIR/kernel_map/identity.comp = identity.comp (the 1x1x1 kernel map) with `from` replaced by `to`.
+void write_identity(const std::string& dir, const std::string& from, const std::string& to) {
+  std::string text = identity_source();
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), to);
-  fs::create_directories(dir + "/basic");
-  std::ofstream(dir + "/basic/fill.comp") << text;
+  fs::create_directories(dir + "/kernel_map");
+  std::ofstream(dir + "/kernel_map/identity.comp") << text;
 }
 
 class CliProfile : public ::testing::Test {
@@ -60,16 +60,18 @@ std::string CliProfile::scene_;
 // One run checks the table, the stages, the trace and an edited shader taken from --shader-dir.
 TEST_F(CliProfile, ShaderTableStageMemoryTraceAndAnEditedShader) {
   const std::string trace = *dir_ / "trace.json", edited = *dir_ / "edited";
-  write_fill(edited, "y[i] = p.value;", "y[i] = p.value | 0u;");  // same results, other SPIR-V
+  write_identity(edited, "nbr[i] = int(i);", "nbr[i] = int(i) | 0;");  // same results, other SPIR-V
   const auto r = profile("--shader-dir " + shell_quoted(edited), " --trace " + shell_quoted(trace));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
   EXPECT_NE(r.output.find("GPU time per shader over 1 fragments"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("GFLOP/s"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("\nbasic/fill "), std::string::npos) << r.output;  // a shader name, not an op name
+  EXPECT_NE(r.output.find("\nkernel_map/identity "), std::string::npos)
+      << r.output;  // a shader name, not an op name
   for (const char* stage : {"\ninputs ", "\nbackbone ", "\ncoarse_to_fine ", "\ndecoder ", "\nplanes "})
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << r.output;
-  EXPECT_NE(r.output.find("basic/fill <- " + edited + "/basic/fill.comp (SPIR-V "), std::string::npos)
+  EXPECT_NE(r.output.find("kernel_map/identity <- " + edited + "/kernel_map/identity.comp (SPIR-V "),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("differs from embedded)"), std::string::npos) << r.output;
 
@@ -90,10 +92,10 @@ TEST_F(CliProfile, ShaderTableStageMemoryTraceAndAnEditedShader) {
 
 TEST_F(CliProfile, ShaderDirWithASyntaxErrorFailsNamingTheLine) {
   const std::string broken = *dir_ / "broken";
-  write_fill(broken, "y[i] = p.value;", "y[i] = p.value +;");
+  write_identity(broken, "nbr[i] = int(i);", "nbr[i] = int(i) +;");
   const auto r = profile("--shader-dir " + shell_quoted(broken));
   EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find(broken + "/basic/fill.comp:10:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(broken + "/kernel_map/identity.comp:12:"), std::string::npos) << r.output;
 }
 
 }  // namespace

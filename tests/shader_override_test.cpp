@@ -1,6 +1,6 @@
 // ContextOptions::shader_dir: edited GLSL compiled at run time in place of the embedded SPIR-V. An
 // unedited copy compiles to the embedded words exactly (the run-time compile matches the build's); an
-// edited copy is picked up (fill writes value + 1, its SPIR-V hash differs); a syntax error names the
+// edited copy is picked up (copy writes x + 1, its SPIR-V hash differs); a syntax error names the
 // file and line; a changed binding or push-constant block is an interface error naming the line; a file
 // that names no embedded shader is refused when the context is made.
 #include <gtest/gtest.h>
@@ -30,9 +30,9 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-// shaders/basic/fill.comp from the source tree, with `from` replaced by `to` (the text must contain it).
-std::string edited_fill(const std::string& from, const std::string& to) {
-  std::string text = read_text(fs::path(__FILE__).parent_path().parent_path() / "shaders/basic/fill.comp");
+// shaders/basic/copy.comp from the source tree, with `from` replaced by `to` (the text must contain it).
+std::string edited_copy(const std::string& from, const std::string& to) {
+  std::string text = read_text(fs::path(__FILE__).parent_path().parent_path() / "shaders/basic/copy.comp");
   if (from.empty()) return text;
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
@@ -40,11 +40,11 @@ std::string edited_fill(const std::string& from, const std::string& to) {
   return text;
 }
 
-// A shader dir holding just basic/fill.comp with `text`.
-std::unique_ptr<test::TempDir> fill_dir(const std::string& name, const std::string& text) {
+// A shader dir holding just basic/copy.comp with `text`.
+std::unique_ptr<test::TempDir> copy_dir(const std::string& name, const std::string& text) {
   auto dir = std::make_unique<test::TempDir>(name);
   fs::create_directories(dir->str("basic"));
-  std::ofstream(dir->str("basic/fill.comp")) << text;
+  std::ofstream(dir->str("basic/copy.comp")) << text;
   return dir;
 }
 
@@ -64,82 +64,86 @@ class ShaderOverride : public test::VkTest {
     o.shader_dir = dir;
     return test::TestDevice::get().make_context(o);
   }
-  // fill(7 words) with bit pattern 5 on `c`.
-  static std::vector<uint32_t> fill_five(vk::Context& c) {
+  // copy of 7 words of 5 on `c`.
+  static std::vector<uint32_t> copy_five(vk::Context& c) {
+    const Tensor x = Tensor::from(c, {7}, std::vector<uint32_t>(7, 5u), "x");
     Tensor y = Tensor::empty(c, {7}, DType::u32, "y");
     vk::Recorder rec(c);
-    ops::fill_bits(rec, y, 5u);
+    ops::copy(rec, x, y);
     rec.submit_and_wait();
     return y.download<uint32_t>();
   }
 };
 
 TEST_F(ShaderOverride, AnUneditedCopyCompilesToTheEmbeddedWords) {
-  const auto dir = fill_dir("shader-copy", edited_fill("", ""));
+  const auto dir = copy_dir("shader-copy", edited_copy("", ""));
   const auto c = context_for(dir->str());
-  for (uint32_t v : fill_five(*c)) EXPECT_EQ(v, 5u);
+  for (uint32_t v : copy_five(*c)) EXPECT_EQ(v, 5u);
   const auto o = c->pipelines().shader_overrides();
   ASSERT_EQ(o.size(), 1u);
-  EXPECT_EQ(o[0].name, "basic/fill");
-  EXPECT_EQ(o[0].path, dir->str("basic/fill.comp"));
+  EXPECT_EQ(o[0].name, "basic/copy");
+  EXPECT_EQ(o[0].path, dir->str("basic/copy.comp"));
   EXPECT_TRUE(o[0].same_as_embedded);
-  EXPECT_EQ(o[0].spirv_hash, vk::spirv_hash(vk::find_shader("basic/fill")));
+  EXPECT_EQ(o[0].spirv_hash, vk::spirv_hash(vk::find_shader("basic/copy")));
 }
 
 TEST_F(ShaderOverride, AnEditedShaderIsPickedUp) {
-  const auto dir = fill_dir("shader-edit", edited_fill("y[i] = p.value;", "y[i] = p.value + 1u;"));
+  const auto dir =
+      copy_dir("shader-edit", edited_copy("= x[p.src_offset + i];", "= x[p.src_offset + i] + 1u;"));
   const auto c = context_for(dir->str());
-  for (uint32_t v : fill_five(*c)) EXPECT_EQ(v, 6u);
+  for (uint32_t v : copy_five(*c)) EXPECT_EQ(v, 6u);
   const auto o = c->pipelines().shader_overrides();
   ASSERT_EQ(o.size(), 1u);
   EXPECT_FALSE(o[0].same_as_embedded);
-  EXPECT_NE(o[0].spirv_hash, vk::spirv_hash(vk::find_shader("basic/fill")));
-  for (uint32_t v : fill_five(ctx())) EXPECT_EQ(v, 5u);  // the default context keeps the embedded shader
+  EXPECT_NE(o[0].spirv_hash, vk::spirv_hash(vk::find_shader("basic/copy")));
+  for (uint32_t v : copy_five(ctx())) EXPECT_EQ(v, 5u);  // the default context keeps the embedded shader
 }
 
 TEST_F(ShaderOverride, ASyntaxErrorNamesFileAndLine) {
-  const std::string text = edited_fill("y[i] = p.value;", "y[i] = p.value +;");
-  const auto dir = fill_dir("shader-syntax", text);
+  const std::string text = edited_copy("= x[p.src_offset + i];", "= x[p.src_offset + i] +;");
+  const auto dir = copy_dir("shader-syntax", text);
   const auto c = context_for(dir->str());
   try {
-    fill_five(*c);
+    copy_five(*c);
     FAIL() << "the broken shader compiled";
   } catch (const Error& e) {
-    const std::string where = dir->str("basic/fill.comp") + ":" + std::to_string(line_of(text, "p.value +;"));
+    const std::string where =
+        dir->str("basic/copy.comp") + ":" + std::to_string(line_of(text, "x[p.src_offset + i] +;"));
     EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("does not compile"), std::string::npos) << e.what();
   }
 }
 
 TEST_F(ShaderOverride, AChangedBindingIsAnInterfaceError) {
-  const std::string text = edited_fill("binding = 0", "binding = 1");
-  const auto dir = fill_dir("shader-binding", text);
+  const std::string text = edited_copy("binding = 0", "binding = 2");
+  const auto dir = copy_dir("shader-binding", text);
   const auto c = context_for(dir->str());
   try {
-    fill_five(*c);
+    copy_five(*c);
     FAIL() << "the changed interface was accepted";
   } catch (const Error& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("interface differs"), std::string::npos) << m;
     EXPECT_NE(m.find("binding 0"), std::string::npos) << m;  // missing
     const std::string where =
-        dir->str("basic/fill.comp") + ":" + std::to_string(line_of(text, "binding = 1"));
-    EXPECT_NE(m.find(where + ": binding 1"), std::string::npos) << m;  // not in the embedded shader
+        dir->str("basic/copy.comp") + ":" + std::to_string(line_of(text, "binding = 2"));
+    EXPECT_NE(m.find(where + ": binding 2"), std::string::npos) << m;  // not in the embedded shader
   }
 }
 
 TEST_F(ShaderOverride, AChangedPushBlockIsAnInterfaceError) {
-  const std::string text = edited_fill("uint n; uint value;", "uint n; uint value; uint extra;");
-  const auto dir = fill_dir("shader-push", text);
+  const std::string text = edited_copy("uint n; uint src_offset; uint dst_offset;",
+                                       "uint n; uint src_offset; uint dst_offset; uint extra;");
+  const auto dir = copy_dir("shader-push", text);
   const auto c = context_for(dir->str());
   try {
-    fill_five(*c);
+    copy_five(*c);
     FAIL() << "the changed push constants were accepted";
   } catch (const Error& e) {
     const std::string where =
-        dir->str("basic/fill.comp") + ":" + std::to_string(line_of(text, "push_constant"));
+        dir->str("basic/copy.comp") + ":" + std::to_string(line_of(text, "push_constant"));
     EXPECT_NE(
-        std::string(e.what()).find(where + ": the push constants are 12 bytes; the embedded shader's are 8"),
+        std::string(e.what()).find(where + ": the push constants are 16 bytes; the embedded shader's are 12"),
         std::string::npos)
         << e.what();
   }
@@ -165,7 +169,7 @@ TEST_F(ShaderOverride, AFileNamingNoShaderIsRefused) {
 // tree's shaders/ as the shader dir; no device needed).
 TEST(ShaderCompile, TheSourceTreeCompilesToTheEmbeddedWords) {
   const std::string root = (fs::path(__FILE__).parent_path().parent_path() / "shaders").string();
-  for (const char* name : {"basic/fill", "conv2d/depthwise", "gemm/rotate", "sparse_conv/gather_rotate_vec4",
+  for (const char* name : {"basic/copy", "conv2d/depthwise", "gemm/rotate", "sparse_conv/gather_rotate_vec4",
                            "attention/forward_chunk"}) {
     const auto embedded = vk::find_shader(name);
     const auto o = vk::load_shader_override(root, name, embedded, vk::reflect_spirv(embedded, name));

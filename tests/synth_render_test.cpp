@@ -118,7 +118,7 @@ TEST_F(SynthRender, ItsShadersAreTheHostsNotTheEngines) {
   const auto both = vk::shader_names({&host::host_shaders()});
   EXPECT_NE(std::find(both.begin(), both.end(), "synth/render"), both.end());
   EXPECT_NE(std::find(both.begin(), both.end(), "synth/finish"), both.end());
-  EXPECT_NE(std::find(both.begin(), both.end(), "basic/fill"), both.end());
+  EXPECT_NE(std::find(both.begin(), both.end(), "basic/copy"), both.end());
   EXPECT_EQ(vk::find_shader_in("synth/render", {&host::host_shaders()}).registry, &host::host_shaders());
 
   auto with_host = test::TestDevice::get().make_context({});  // the test device adds the host's

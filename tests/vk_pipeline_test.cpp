@@ -20,8 +20,8 @@ class PipelineTest : public VkTest {};
 
 TEST(ShaderRegistry, EmbedsEveryShaderAndRejectsUnknownNames) {
   const auto names = vk::shader_names();
-  EXPECT_NE(std::find(names.begin(), names.end(), "basic/fill"), names.end());
-  EXPECT_EQ(vk::find_shader("basic/fill")[0], 0x07230203u) << "SPIR-V magic";
+  EXPECT_NE(std::find(names.begin(), names.end(), "basic/copy"), names.end());
+  EXPECT_EQ(vk::find_shader("basic/copy")[0], 0x07230203u) << "SPIR-V magic";
   EXPECT_THROW(vk::find_shader("no/such_shader"), Error);
 }
 
@@ -110,7 +110,7 @@ TEST_F(PipelineTest, PipelineCacheIsSavedPerDeviceAndReloaded) {
   {
     auto engine = TestDevice::get().make_context(o);
     EXPECT_FALSE(engine->pipelines().loaded_from_disk());
-    engine->pipelines().get("basic/fill", vk::SpecConstants().set(0, 256));
+    engine->pipelines().get("basic/copy", vk::SpecConstants().set(0, 256));
     file = engine->pipelines().cache_file();
   }
   ASSERT_TRUE(fs::exists(file));
@@ -127,7 +127,7 @@ TEST_F(PipelineTest, PipelineCacheIsSavedPerDeviceAndReloaded) {
   {
     auto engine = TestDevice::get().make_context(o);
     EXPECT_FALSE(engine->pipelines().loaded_from_disk());
-    EXPECT_NO_THROW(engine->pipelines().get("basic/fill", vk::SpecConstants().set(0, 256)));
+    EXPECT_NO_THROW(engine->pipelines().get("basic/copy", vk::SpecConstants().set(0, 256)));
   }
   fs::remove_all(dir);
 }

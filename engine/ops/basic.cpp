@@ -21,12 +21,9 @@ void require_words(const Tensor& t, const char* op) {
 
 void fill_bits(vk::Recorder& rec, const Tensor& y, uint32_t bits) {
   require_words(y, "fill");
-  struct {
-    uint32_t n, value;
-  } push{checked_u32(y.numel(), "fill", "element count"), bits};
-  if (push.n == 0) return;
-  rec.dispatch(pipeline(y.context(), "basic/fill"), {y.arg()}, push, grid_1d(push.n),
-               {"fill", shape_string(y.shape()), 0, 4.0 * push.n});
+  if (checked_u32(y.numel(), "fill", "element count") == 0) return;
+  // vkCmdFillBuffer: a memset on CPU devices, 10-20x the shader's store rate there.
+  rec.fill(y.arg(), bits, shape_string(y.shape()));
 }
 
 void fill(vk::Recorder& rec, const Tensor& y, float value) {

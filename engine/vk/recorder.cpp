@@ -198,7 +198,7 @@ VkDescriptorSet Recorder::allocate_set(VkDescriptorSetLayout layout,
   throw Error("allocating a descriptor set failed twice on a fresh pool");
 }
 
-uint32_t Recorder::timestamp() {
+uint32_t Recorder::timestamp(VkPipelineStageFlagBits stage) {
   if (queries_ % kQueriesPerPool == 0 && queries_ / kQueriesPerPool >= query_pools_.size()) {
     VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -209,8 +209,7 @@ uint32_t Recorder::timestamp() {
   }
   if (queries_ % kQueriesPerPool == 0)
     vkCmdResetQueryPool(cmd_, query_pools_[queries_ / kQueriesPerPool], 0, kQueriesPerPool);
-  vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, query_pools_[queries_ / kQueriesPerPool],
-                      queries_ % kQueriesPerPool);
+  vkCmdWriteTimestamp(cmd_, stage, query_pools_[queries_ / kQueriesPerPool], queries_ % kQueriesPerPool);
   return queries_++;
 }
 
@@ -340,30 +339,55 @@ void Recorder::dispatch(const Dispatch& d) {
   ++dispatches_;
 }
 
+template <typename F>
+void Recorder::transfer(std::span<const BufferRange> reads, std::span<const BufferRange> writes,
+                        const char* name, const std::string& shape, double bytes, F&& record) {
+  ensure_recording();
+  Profiler* prof = ctx_.profiler();
+  if (prof) {
+    emit_barrier();
+    hazards_.add(reads, writes);
+  } else {
+    hazard_barrier(reads, writes);
+  }
+  const uint32_t q0 = prof ? timestamp(VK_PIPELINE_STAGE_TRANSFER_BIT) : 0;
+  record();
+  if (prof) {
+    const uint32_t q1 = timestamp(VK_PIPELINE_STAGE_TRANSFER_BIT);
+    ProfiledDispatch e;
+    e.name = name;
+    e.shape = shape;
+    e.shader = std::string("vkCmd") + (std::string(name) == "fill" ? "FillBuffer" : "CopyBuffer");
+    e.bytes = bytes;
+    pending_.push_back(std::move(e));
+    pending_queries_.push_back({q0, q1});
+  }
+  ++transfers_;
+}
+
 void Recorder::copy(const Arg& src, const Arg& dst) {
   if (!src.buffer || !dst.buffer || src.size != dst.size || src.offset + src.size > src.buffer->size() ||
       dst.offset + dst.size > dst.buffer->size())
     throw Error("Recorder::copy: ranges are empty, differ in size or fall outside their buffers");
-  ensure_recording();
   const BufferRange r{src.buffer->handle(), src.offset, src.offset + src.size};
   const BufferRange w{dst.buffer->handle(), dst.offset, dst.offset + dst.size};
-  hazard_barrier(std::span(&r, 1), std::span(&w, 1));
-  VkBufferCopy region{src.offset, dst.offset, src.size};
-  vkCmdCopyBuffer(cmd_, src.buffer->handle(), dst.buffer->handle(), 1, &region);
+  transfer(std::span(&r, 1), std::span(&w, 1), "copy", std::to_string(src.size) + " B",
+           2.0 * double(src.size), [&] {
+             const VkBufferCopy region{src.offset, dst.offset, src.size};
+             vkCmdCopyBuffer(cmd_, src.buffer->handle(), dst.buffer->handle(), 1, &region);
+           });
   keep_alive_.push_back(src.buffer);
   keep_alive_.push_back(dst.buffer);
-  ++transfers_;
 }
 
-void Recorder::fill(const Arg& dst, uint32_t word) {
+void Recorder::fill(const Arg& dst, uint32_t word, const std::string& shape) {
   if (!dst.buffer || dst.size % 4 || dst.offset % 4 || dst.offset + dst.size > dst.buffer->size())
     throw Error("Recorder::fill: range must be 4-byte aligned and inside the buffer");
-  ensure_recording();
   const BufferRange w{dst.buffer->handle(), dst.offset, dst.offset + dst.size};
-  hazard_barrier({}, std::span(&w, 1));
-  vkCmdFillBuffer(cmd_, dst.buffer->handle(), dst.offset, dst.size, word);
+  transfer({}, std::span(&w, 1), "fill", shape.empty() ? std::to_string(dst.size) + " B" : shape,
+           double(dst.size),
+           [&] { vkCmdFillBuffer(cmd_, dst.buffer->handle(), dst.offset, dst.size, word); });
   keep_alive_.push_back(dst.buffer);
-  ++transfers_;
 }
 
 void Recorder::submit(VkSemaphore timeline, uint64_t signal_value) {

@@ -64,8 +64,9 @@ class Recorder {
     dispatch(Dispatch{&p, std::move(args), &push, uint32_t(sizeof(Push)), groups, std::move(stats)});
   }
   void copy(const Arg& src, const Arg& dst);  // byte copy, sizes must match
-  void fill(const Arg& dst, uint32_t word);   // vkCmdFillBuffer (size multiple of 4)
-  void barrier();                             // unconditional compute/transfer memory barrier
+  // vkCmdFillBuffer (size multiple of 4); `shape` names it in profiles (default: its byte count).
+  void fill(const Arg& dst, uint32_t word, const std::string& shape = "");
+  void barrier();  // unconditional compute/transfer memory barrier
 
   // Owned mode.
   void submit(VkSemaphore timeline = VK_NULL_HANDLE, uint64_t signal_value = 0);
@@ -90,7 +91,13 @@ class Recorder {
   void emit_barrier();
   void leading_barrier();
   VkDescriptorSet allocate_set(VkDescriptorSetLayout layout, const std::vector<VkDescriptorType>& types);
-  uint32_t timestamp();  // writes one timestamp; returns its query index
+  // Writes one timestamp after the work of `stage`; returns its query index.
+  uint32_t timestamp(VkPipelineStageFlagBits stage = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  // Records a transfer command (`record` writes it) with the barrier its ranges need; profiled like a
+  // dispatch (alone between barriers, timed, listed as `name`) when the context has a profiler.
+  template <typename F>
+  void transfer(std::span<const BufferRange> reads, std::span<const BufferRange> writes, const char* name,
+                const std::string& shape, double bytes, F&& record);
   void collect();
   void reset();
   std::string submission_name() const;  // for errors: what the fence being waited for covers
