@@ -6,11 +6,16 @@
 // malformed size is refused.
 // `uniplane bench train-step` on the tiny preset: every stage is timed, the profiled step's backward is
 // split per forward stage, each with its own dispatches, and the device time fits in the step.
+// `uniplane bench multiview-cue` on a room whose wall is textured and seen from 2 m apart: the colour
+// std across the views is smallest at the true depth and grows off it (the renderer, K and poses agree);
+// bad arguments are refused.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
@@ -115,6 +120,36 @@ TEST(CliBench, TrainStepSplitsTheStepByStage) {
   EXPECT_LE(std::stod(m[2].str()), std::stod(m[1].str()) * 1.05 + 1.0) << r.output;
   EXPECT_LE(std::stod(m[4].str()), 100.0);
   EXPECT_NE(r.output.find("costliest ops"), std::string::npos) << r.output;
+}
+
+TEST(CliBench, MultiviewCueIsSmallestAtTheTrueDepth) {
+  const auto r = run_cli(UNIPLANE_CLI,
+                         "--validation bench multiview-cue --seed 900003 --scenes 1 --width 96 --height 72 "
+                         "--frame-step 30");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(test::has_validation_message(r.output)) << r.output;
+  for (const std::string kind : {"floor", "wall"}) {
+    SCOPED_TRACE(kind);
+    const auto at = r.output.find("all scenes     " + kind);
+    ASSERT_NE(at, std::string::npos) << r.output;
+    std::istringstream row(r.output.substr(at + 15 + kind.size(), r.output.find('\n', at) - at));
+    int64_t pixels = 0;
+    std::vector<double> stds(7);
+    double ratio = 0;
+    row >> pixels;
+    for (double& v : stds) row >> v;
+    row >> ratio;
+    ASSERT_TRUE(row) << r.output;
+    EXPECT_GT(pixels, 100);
+    for (size_t d = 0; d < stds.size(); ++d) {
+      if (d == 3) continue;
+      EXPECT_LT(stds[3], stds[d]) << "delta index " << d << " of " << r.output;
+    }
+    EXPECT_GT(ratio, 1.05) << r.output;
+  }
+  const auto bad = run_cli(UNIPLANE_CLI, "bench multiview-cue --scenes 0");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
+  EXPECT_NE(bad.output.find("--scenes must be >= 1"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -23,15 +23,16 @@ void run_profiled_bench(const RunOptions& g, const std::function<void(vk::Contex
 void run_checked_bench(const RunOptions& g, const std::function<int(vk::Context&)>& bench,
                        const std::string& mismatch);
 
-void add_bench_train_mlp(CLI::App& bench, RunOptions& g);    // cmd_bench_train_mlp.cpp
-void add_bench_backbone(CLI::App& bench, RunOptions& g);     // cmd_bench_backbone.cpp
-void add_bench_backproject(CLI::App& bench, RunOptions& g);  // cmd_bench_backproject.cpp
-void add_bench_kernel_map(CLI::App& bench, RunOptions& g);   // cmd_bench_kernel_map.cpp
-void add_bench_alloc(CLI::App& bench, RunOptions& g);        // cmd_bench_alloc.cpp
-void add_bench_sparse(CLI::App& bench, RunOptions& g);       // cmd_bench_sparse.cpp
-void add_bench_fragment(CLI::App& bench, RunOptions& g);     // cmd_bench_fragment.cpp
-void add_bench_decoder(CLI::App& bench, RunOptions& g);      // cmd_bench_decoder.cpp
-void add_bench_raster(CLI::App& bench, RunOptions& g);       // cmd_bench_raster.cpp
-void add_bench_train_step(CLI::App& bench, RunOptions& g);   // cmd_bench_train_step.cpp
+void add_bench_train_mlp(CLI::App& bench, RunOptions& g);      // cmd_bench_train_mlp.cpp
+void add_bench_backbone(CLI::App& bench, RunOptions& g);       // cmd_bench_backbone.cpp
+void add_bench_backproject(CLI::App& bench, RunOptions& g);    // cmd_bench_backproject.cpp
+void add_bench_kernel_map(CLI::App& bench, RunOptions& g);     // cmd_bench_kernel_map.cpp
+void add_bench_alloc(CLI::App& bench, RunOptions& g);          // cmd_bench_alloc.cpp
+void add_bench_sparse(CLI::App& bench, RunOptions& g);         // cmd_bench_sparse.cpp
+void add_bench_fragment(CLI::App& bench, RunOptions& g);       // cmd_bench_fragment.cpp
+void add_bench_decoder(CLI::App& bench, RunOptions& g);        // cmd_bench_decoder.cpp
+void add_bench_raster(CLI::App& bench, RunOptions& g);         // cmd_bench_raster.cpp
+void add_bench_train_step(CLI::App& bench, RunOptions& g);     // cmd_bench_train_step.cpp
+void add_bench_multiview_cue(CLI::App& bench, RunOptions& g);  // cmd_bench_multiview_cue.cpp
 
 }  // namespace uniplane::bench

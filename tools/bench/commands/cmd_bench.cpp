@@ -71,6 +71,7 @@ void add_bench_command(CLI::App& app, RunOptions& g) {
   add_bench_decoder(*bench, g);
   add_bench_raster(*bench, g);
   add_bench_train_step(*bench, g);
+  add_bench_multiview_cue(*bench, g);
 }
 
 }  // namespace uniplane::bench
